@@ -1,0 +1,112 @@
+"""Cross-sections of a generalized cylinder: pole directions, asymmetric ellipses, rings of vertices.
+
+A cross-section at skeleton sample s(t) lies in the plane perpendicular to the tangent T. Each view
+measures the cross-section's extent along the one in-plane direction it sees edge-on,
+``m_view = T x view_direction``: the image perpendicular of the projected skeleton. The two pairs of
+measurements are the (up to) four poles of the paper's cross-section ellipse (Section "Cross-section
+modeling"); each quadrant gets its own semi-axes, so a part need not be centred on its skeleton.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geometry.vectors import cross, dot, unit
+
+#: below this |T x view_direction| a view sees the skeleton end-on and measures T x (the other axis)
+END_ON = 0.25
+#: below this |sin| between the two measured directions both views see the same axis: circular section
+SAME_AXIS = 0.3
+
+
+def pole_directions(tangents: np.ndarray, front_axis: np.ndarray, side_axis: np.ndarray):
+    """The in-plane directions each view measures.
+
+    Parameters
+    ----------
+    tangents : (..., 3) unit skeleton tangents
+    front_axis, side_axis : (3,) the views' viewing axes (front Z, side X)
+
+    Returns
+    -------
+    m_front, m_side : (..., 3) unit vectors perpendicular to the tangents
+    """
+    cf = cross(tangents, front_axis)
+    cs = cross(tangents, side_axis)
+    nf = np.linalg.norm(cf, axis=-1, keepdims=True)
+    ns = np.linalg.norm(cs, axis=-1, keepdims=True)
+    m_front = unit(cf)
+    m_side = unit(cs)
+    # a view that looks along the skeleton sees the whole cross-section: measure the direction
+    # perpendicular to the other view's, in the section plane
+    m_front = np.where(nf < END_ON, unit(cross(tangents, m_side)), m_front)
+    m_side = np.where(ns < END_ON, unit(cross(tangents, m_front)), m_side)
+    return m_front, m_side
+
+
+def quadrant_radii(front: np.ndarray, side: np.ndarray, e1: np.ndarray, e2: np.ndarray, m_side: np.ndarray):
+    """Semi-axes of the asymmetric ellipse through the four poles.
+
+    The front view measures along ``e1 = m_front`` directly. The side view measures the section's
+    support (its silhouette distance) along ``m_side``, which need not be perpendicular to ``e1``; for a
+    quarter ellipse with semi-axes (a, b) the support along a unit direction u is
+    ``sqrt(a^2 (u.e1)^2 + b^2 (u.e2)^2)``, solved here for b.
+
+    Parameters
+    ----------
+    front : (..., 2) float, measured distances along +m_front and -m_front (world units)
+    side : (..., 2) float, measured distances along +m_side and -m_side
+    e1, e2 : (..., 3) unit, the section's axes (e1 = m_front, e2 = tangent x e1)
+    m_side : (..., 3) unit
+
+    Returns
+    -------
+    radii : (..., 4) float: a+ (along +e1), a- (along -e1), b+ (along +e2), b- (along -e2)
+    """
+    cos = dot(m_side, e1)
+    sin = dot(m_side, e2)
+    a_plus, a_minus = front[..., 0], front[..., 1]
+    flip = sin < 0
+    # distance measured on the +e2 side of the section, and the e1 component of that direction
+    toward_plus = np.where(flip, side[..., 1], side[..., 0])
+    toward_minus = np.where(flip, side[..., 0], side[..., 1])
+    c = np.abs(cos) * np.where(flip, -np.sign(cos), np.sign(cos))  # e1 component of the +e2-side direction
+    a_for_plus = np.where(c >= 0, a_plus, a_minus) * np.abs(cos)
+    a_for_minus = np.where(c >= 0, a_minus, a_plus) * np.abs(cos)
+    s = np.maximum(np.abs(sin), 1e-12)
+    b_plus = np.sqrt(np.maximum(toward_plus**2 - a_for_plus**2, (0.05 * toward_plus) ** 2)) / s
+    b_minus = np.sqrt(np.maximum(toward_minus**2 - a_for_minus**2, (0.05 * toward_minus) ** 2)) / s
+    circular = np.abs(sin) < SAME_AXIS
+    mean_a = 0.5 * (a_plus + a_minus)
+    b_plus = np.where(circular, mean_a, b_plus)
+    b_minus = np.where(circular, mean_a, b_minus)
+    return np.stack((a_plus, a_minus, b_plus, b_minus), axis=-1)
+
+
+def ring_offsets(normals, binormals, e1, e2, radii, ring: int) -> np.ndarray:
+    """Vertex offsets of each cross-section ring from its skeleton sample.
+
+    The ring's vertices sit at fixed angles of the rotation-minimising frame (so the tube does not
+    twist); the radius at each angle is that of the asymmetric ellipse (quarter ellipses with the
+    semi-axes of their quadrant, joined with matching tangents at the poles).
+
+    Parameters
+    ----------
+    normals, binormals : (..., 3) unit, the rotation-minimising frame
+    e1, e2 : (..., 3) unit, the ellipse axes
+    radii : (..., 4) float, a+, a-, b+, b-
+    ring : number of vertices per cross-section
+
+    Returns
+    -------
+    offsets : (..., ring, 3) float
+    """
+    angles = np.linspace(0.0, 2.0 * np.pi, ring, endpoint=False)
+    cos, sin = np.cos(angles), np.sin(angles)
+    u = cos[:, None] * normals[..., None, :] + sin[:, None] * binormals[..., None, :]  # (..., ring, 3)
+    x = np.einsum("...ki,...i->...k", u, e1)
+    y = np.einsum("...ki,...i->...k", u, e2)
+    a = np.where(x >= 0, radii[..., 0:1], radii[..., 1:2])
+    b = np.where(y >= 0, radii[..., 2:3], radii[..., 3:4])
+    r = 1.0 / np.sqrt((x / a) ** 2 + (y / b) ** 2)
+    return r[..., None] * u

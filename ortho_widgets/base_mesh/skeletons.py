@@ -1,0 +1,88 @@
+"""Part skeletons: 3D key points from the two alignment strokes, sampled curves and their frames."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..config import TOLERANCES, Resolution, Tolerances
+from ..geometry.cameras import StereoPair
+from ..geometry.curves import SkeletonCurve, remove_coincident, rotation_minimizing_frames
+from .cross_sections import pole_directions
+
+
+@dataclass
+class Skeletons:
+    """The sampled skeletons of c parts, s samples each, stacked for vectorised work.
+
+    Attributes
+    ----------
+    names : (c,) part names
+    key_points : list of (n_i, 3) float, the 3D key points of each part
+    t : (s,) float, arc-length fractions of the samples
+    positions, tangents, normals, binormals : (c, s, 3) float, samples and rotation-minimising frames
+    m_front, m_side : (c, s, 3) float, the section directions each view measures (see cross_sections)
+    lengths : (c,) float, skeleton lengths (world units)
+    warnings : messages naming the part, for skeletons that needed a fallback
+    """
+
+    names: list[str]
+    key_points: list[np.ndarray]
+    t: np.ndarray
+    positions: np.ndarray
+    tangents: np.ndarray
+    normals: np.ndarray
+    binormals: np.ndarray
+    m_front: np.ndarray
+    m_side: np.ndarray
+    lengths: np.ndarray
+    warnings: list[str] = field(default_factory=list)
+
+
+def part_key_points(part, cameras: StereoPair) -> np.ndarray:
+    """(n, 3) world key points of a part: X from the front view, Z from the side, Y their mean."""
+    points, _ = cameras.triangulate(part.alignment["front"], part.alignment["side"])
+    return points
+
+
+def sample_skeletons(
+    parts, cameras: StereoPair, resolution: Resolution = Resolution(), tolerances: Tolerances = TOLERANCES
+) -> Skeletons:
+    """Sample every part's skeleton curve by arc length and give it a rotation-minimising frame.
+
+    A part whose key points all coincide gets a short vertical skeleton through the point (the
+    boundary search then sizes it from the drawing) and a warning naming it.
+    """
+    t = np.linspace(0.0, 1.0, resolution.samples)
+    tolerance = tolerances.coincident_px / cameras.front.pixels_per_unit
+    names, key_points, positions, tangents, lengths, warnings = [], [], [], [], [], []
+    for part in parts:
+        points = part_key_points(part, cameras)
+        distinct = remove_coincident(points, tolerance)
+        if len(distinct) < 2:
+            half = 10.0 / cameras.front.pixels_per_unit
+            distinct = points[:1] + np.array([[0.0, -half, 0.0], [0.0, half, 0.0]])
+            warnings.append(
+                f"part {part.name!r}: its key points coincide; built around a short vertical skeleton"
+            )
+        elif len(distinct) < len(points):
+            warnings.append(f"part {part.name!r}: {len(points) - len(distinct)} coincident key point(s) ignored")
+        curve = SkeletonCurve(distinct)
+        p, tangent = curve.evaluate(t)
+        names.append(part.name)
+        key_points.append(points)
+        positions.append(p)
+        tangents.append(tangent)
+        lengths.append(curve.length)
+    positions = np.array(positions).reshape(len(names), len(t), 3)
+    tangents = np.array(tangents).reshape(len(names), len(t), 3)
+    m_front, m_side = pole_directions(tangents, cameras.front.view_direction, cameras.side.view_direction)
+    if len(names):
+        normals, binormals = rotation_minimizing_frames(tangents, m_front[:, 0])
+    else:
+        normals = binormals = np.zeros_like(positions)
+    return Skeletons(
+        names, key_points, t, positions, tangents, normals, binormals, m_front, m_side,
+        np.array(lengths, dtype=np.float64), warnings,
+    )

@@ -1,0 +1,174 @@
+"""The two orthographic cameras of a document and the epipolar constraint between them.
+
+Coordinate conventions, written once (``docs/method.md`` repeats them):
+
+* pixel ``(x, y)``: x to the right, y down, origin at the image's top-left corner;
+* world ``(X, Y, Z)``: X right, Y up, Z toward the front camera;
+* a view with ``origin = (ox, oy)`` and ``pixels_per_unit = k`` puts pixel ``(x, y)`` at the
+  horizontal coordinate ``h = (x - ox) / k`` and at ``Y = (oy - y) / k``;
+* front view: ``h = X``; side view: ``h = -Z`` (``h = +Z`` with ``flip``). This is the paper's
+  Eq. 2 special case: ``(x1, y1)`` in front and ``(x2, y2)`` in side is the 3D point ``(x1, y1, -x2)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+VIEW_NAMES = ("front", "side")
+
+
+@dataclass(frozen=True)
+class Camera:
+    """One orthographic view: where its pixels sit in the world.
+
+    Parameters
+    ----------
+    name : ``"front"`` or ``"side"``
+    origin : (2,) float, the pixel of the world origin
+    pixels_per_unit : float, pixels per world unit (> 0)
+    flip : bool, side view only: the drawing faces the other way (h = +Z)
+    """
+
+    name: str
+    origin: tuple[float, float]
+    pixels_per_unit: float
+    flip: bool = False
+
+    def __post_init__(self) -> None:
+        if self.name not in VIEW_NAMES:
+            raise ValueError(f"camera name must be 'front' or 'side', got {self.name!r}")
+        if not np.isfinite(self.pixels_per_unit) or self.pixels_per_unit <= 0:
+            raise ValueError(f"{self.name}.pixels_per_unit must be a positive number, got {self.pixels_per_unit}")
+
+    @classmethod
+    def from_spec(cls, name: str, spec) -> Camera:
+        """The camera of a document view (anything with ``origin``, ``pixels_per_unit``, ``flip``)."""
+        return cls(
+            name,
+            (float(spec.origin[0]), float(spec.origin[1])),
+            float(spec.pixels_per_unit),
+            bool(getattr(spec, "flip", False)) if name == "side" else False,
+        )
+
+    # -- axes -------------------------------------------------------------------------------------
+    @property
+    def horizontal_axis(self) -> np.ndarray:
+        """(3,) float: the world direction of +h (front +X, side -Z, flipped side +Z)."""
+        if self.name == "front":
+            return np.array([1.0, 0.0, 0.0])
+        return np.array([0.0, 0.0, 1.0 if self.flip else -1.0])
+
+    @property
+    def view_direction(self) -> np.ndarray:
+        """(3,) float: the world axis this camera looks along (front Z, side X); its depth axis."""
+        return np.array([0.0, 0.0, 1.0]) if self.name == "front" else np.array([1.0, 0.0, 0.0])
+
+    # -- conversions ------------------------------------------------------------------------------
+    def pixels_to_plane(self, pixels) -> np.ndarray:
+        """(n, 2) pixels -> (n, 2) world ``(h, Y)`` in this view's image plane."""
+        p = _as_points(pixels, 2, "pixels")
+        k = self.pixels_per_unit
+        return np.column_stack(((p[:, 0] - self.origin[0]) / k, (self.origin[1] - p[:, 1]) / k))
+
+    def plane_to_pixels(self, plane) -> np.ndarray:
+        """(n, 2) world ``(h, Y)`` -> (n, 2) pixels."""
+        q = _as_points(plane, 2, "plane points")
+        k = self.pixels_per_unit
+        return np.column_stack((q[:, 0] * k + self.origin[0], self.origin[1] - q[:, 1] * k))
+
+    def project(self, points) -> np.ndarray:
+        """(n, 3) world points -> (n, 2) pixels of this view (orthographic)."""
+        v = _as_points(points, 3, "points")
+        return self.plane_to_pixels(np.column_stack((v @ self.horizontal_axis, v[:, 1])))
+
+    def directions_to_pixels(self, directions) -> np.ndarray:
+        """(n, 3) world directions -> (n, 2) pixel-space directions (scaled by pixels_per_unit)."""
+        d = _as_points(directions, 3, "directions")
+        k = self.pixels_per_unit
+        return np.column_stack((d @ self.horizontal_axis * k, -d[:, 1] * k))
+
+    def depth(self, points) -> np.ndarray:
+        """(n,) distance toward this camera: front +Z, side the world axis that points at the viewer.
+
+        For the side camera h = -Z means the viewer looks along -X from +X... the camera sits on the side
+        where ``horizontal_axis x up`` points, so nearer points have a larger value.
+        """
+        v = _as_points(points, 3, "points")
+        toward_camera = np.cross(self.horizontal_axis, [0.0, 1.0, 0.0])
+        return v @ toward_camera
+
+    def pixel_row(self, y_world) -> np.ndarray:
+        """World Y -> pixel row (the epipolar line of a point is this row in the other view)."""
+        return self.origin[1] - np.asarray(y_world, dtype=np.float64) * self.pixels_per_unit
+
+
+def _as_points(points, dim: int, what: str) -> np.ndarray:
+    p = np.asarray(points, dtype=np.float64)
+    if p.ndim == 1 and p.shape[0] == dim:
+        p = p[None, :]
+    if p.ndim != 2 or p.shape[1] != dim:
+        raise ValueError(f"{what} must have shape (n, {dim}), got {p.shape}")
+    return p
+
+
+@dataclass(frozen=True)
+class StereoPair:
+    """The front and side cameras together: 3D key points and epipolar lines."""
+
+    front: Camera
+    side: Camera
+
+    def __getitem__(self, name: str) -> Camera:
+        if name == "front":
+            return self.front
+        if name == "side":
+            return self.side
+        raise KeyError(f"no view named {name!r}; views are 'front' and 'side'")
+
+    def other(self, name: str) -> Camera:
+        """The camera that is not ``name``."""
+        return self.side if self[name] is self.front else self.front
+
+    def triangulate(self, front_pixels, side_pixels) -> tuple[np.ndarray, np.ndarray]:
+        """Corresponding (n, 2) front and side pixels -> ((n, 3) world points, (n,) Y disagreement in pixels).
+
+        X comes from the front view, Z from the side view, Y is the mean of the two (the document spec);
+        the disagreement is measured in front-view pixels.
+        """
+        f = self.front.pixels_to_plane(front_pixels)
+        s = self.side.pixels_to_plane(side_pixels)
+        if f.shape != s.shape:
+            raise ValueError(f"front has {len(f)} points, side has {len(s)}: they must correspond one to one")
+        y = 0.5 * (f[:, 1] + s[:, 1])
+        z = s[:, 0] * self.side.horizontal_axis[2]
+        points = np.column_stack((f[:, 0], y, z))
+        return points, np.abs(f[:, 1] - s[:, 1]) * self.front.pixels_per_unit
+
+    def epipolar_row(self, view: str, pixels) -> np.ndarray:
+        """(n, 2) pixels in ``view`` -> (n,) the pixel row of their epipolar lines in the other view."""
+        plane = self[view].pixels_to_plane(pixels)
+        return self.other(view).pixel_row(plane[:, 1])
+
+    def snap_to_epipolar(self, view: str, pixels, reference) -> np.ndarray:
+        """Move (n, 2) ``pixels`` of ``view`` onto the epipolar lines of (n, 2) ``reference`` pixels of the other view.
+
+        Only y changes: a vertex under the epipolar lock moves along its epipolar line (a pixel row).
+        """
+        p = _as_points(pixels, 2, "pixels").copy()
+        other = "side" if self[view] is self.front else "front"
+        p[:, 1] = self.epipolar_row(other, reference)
+        return p
+
+    def transfer(self, view: str, pixels, depth_pixels=None) -> np.ndarray:
+        """(n, 2) pixels of ``view`` -> (n, 2) pixels in the other view on the same epipolar rows.
+
+        ``depth_pixels`` (n,) gives the horizontal pixel in the other view; by default the other view's
+        origin column (h = 0), i.e. the symmetry plane.
+        """
+        p = _as_points(pixels, 2, "pixels")
+        other = self.other(view)
+        rows = self.epipolar_row(view, p)
+        cols = np.full(len(p), other.origin[0]) if depth_pixels is None else np.asarray(depth_pixels, float)
+        return np.column_stack((cols, rows))

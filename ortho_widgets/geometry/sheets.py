@@ -1,0 +1,137 @@
+"""Reference sheets: one image holding the front view (left half) and the side view (right half).
+
+This is Dust3D's convention: both views at the same height and scale, so a world height Y is the same
+pixel row in both halves (the epipolar constraint of the two orthographic cameras, see ``cameras.py``).
+Pixel ``(x, y)``: x right, y down, pixel ``i`` covering ``[i, i + 1)``. Choices: ``docs/notes/edges.md``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from .edges import EdgeConfig, edges_for, to_rgb
+
+#: (px) edge pixels this close are one structure when picking the drawing (joins broken pencil strokes)
+JOIN_RADIUS = 6
+#: a structure at least this fraction of the tallest one's height is part of the drawing
+TALL_FRACTION = 0.2
+#: ... and so is any structure within this fraction of the tallest one's height of its bounding box
+NEAR_FRACTION = 0.05
+
+
+@dataclass(frozen=True)
+class SheetSplit:
+    """The two views of a reference sheet and where their world origin sits.
+
+    Parameters
+    ----------
+    front, side : (H, W2, 3) uint8 RGB, the left and right halves, full sheet height
+    origin_front, origin_side : (x, y) float, the origin's pixel in each view; same y in both
+    pixels_per_unit : float, the drawing's height in pixels (the character is about 1 unit tall)
+    box_front, box_side : (x0, y0, x1, y1) int or None, the drawing's pixel bounds in each view
+        (inclusive), None for a view with nothing drawn
+    """
+
+    front: np.ndarray
+    side: np.ndarray
+    origin_front: tuple[float, float]
+    origin_side: tuple[float, float]
+    pixels_per_unit: float
+    box_front: tuple[int, int, int, int] | None
+    box_side: tuple[int, int, int, int] | None
+
+
+def drawing_box(mask) -> tuple[int, int, int, int] | None:
+    """The bounds of the drawing in an edge mask, ignoring captions and stray marks.
+
+    Edge pixels within ``JOIN_RADIUS`` of each other form structures; the tallest structure is the
+    drawing, with every structure at least ``TALL_FRACTION`` of its height or within ``NEAR_FRACTION``
+    of its height of its bounding box (a separate hat, feet). A line of caption text is short and
+    lies apart, so it is left out.
+
+    Parameters
+    ----------
+    mask : (H, W) bool edge mask
+
+    Returns
+    -------
+    box : (x0, y0, x1, y1) int, inclusive pixel bounds, or None when the mask is empty
+    """
+    mask = np.asarray(mask, dtype=bool)
+    if mask.ndim != 2:
+        raise ValueError(f"mask must have shape (H, W), got {mask.shape}")
+    if not mask.any():
+        return None
+    size = 2 * JOIN_RADIUS + 1
+    joined = cv2.dilate(mask.view(np.uint8), cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size)))
+    _, labels = cv2.connectedComponents(joined, connectivity=8, ltype=cv2.CV_32S)
+    ys, xs = np.nonzero(mask)
+    own = labels[ys, xs]
+    count = own.max() + 1
+    # bounds of each structure's own edge pixels (the dilation would widen them by JOIN_RADIUS)
+    left, right = np.full(count, mask.shape[1]), np.full(count, -1)
+    top, bottom = np.full(count, mask.shape[0]), np.full(count, -1)
+    np.minimum.at(left, own, xs)
+    np.maximum.at(right, own, xs)
+    np.minimum.at(top, own, ys)
+    np.maximum.at(bottom, own, ys)
+    present = right >= 0
+    height = np.where(present, bottom - top + 1, 0)
+    main = int(np.argmax(height))
+    margin = NEAR_FRACTION * height[main]
+    near = (
+        (left <= right[main] + margin)
+        & (right >= left[main] - margin)
+        & (top <= bottom[main] + margin)
+        & (bottom >= top[main] - margin)
+    )
+    keep = present & ((height >= TALL_FRACTION * height[main]) | near)
+    return (int(left[keep].min()), int(top[keep].min()), int(right[keep].max()), int(bottom[keep].max()))
+
+
+def split_sheet(image, *, config: EdgeConfig = EdgeConfig()) -> SheetSplit:
+    """Split a Dust3D-style reference sheet into its front and side views, with a shared origin.
+
+    The sheet's width ``W`` is cut into two halves of ``W2 = W // 2`` columns (the middle column of an
+    odd width is dropped). Each half's drawing is found with :func:`drawing_box` on the sheet's edges
+    (:func:`~ortho_widgets.geometry.edges.edges_for`, cached). Then
+
+    * origin row: the ground, the bottom of the lowest drawn row of both halves, shared by both views;
+    * origin column: the centre of each drawing's horizontal extent (the half's centre if it is blank);
+    * pixels per unit: from the top of the taller drawing to the ground, so the character is 1 unit tall
+      (the sheet's height if both halves are blank).
+
+    Parameters
+    ----------
+    image : (H, W) gray, (H, W, 3) RGB or (H, W, 4) RGBA uint8 sheet, W >= 2
+    config : edge extraction parameters
+
+    Returns
+    -------
+    split : :class:`SheetSplit`; ``front`` and ``side`` are (H, W // 2, 3) uint8 copies
+    """
+    rgb = to_rgb(image)
+    height, width = rgb.shape[:2]
+    if width < 2:
+        raise ValueError(f"image must be at least 2 pixels wide to hold two views, got shape {rgb.shape}")
+    half = width // 2
+    edges = edges_for(image, config=config)
+    starts = (0, width - half)
+    boxes = [drawing_box(edges[:, start : start + half]) for start in starts]
+    drawn = [box for box in boxes if box is not None]
+    ground = max((box[3] + 1 for box in drawn), default=height)
+    top = min((box[1] for box in drawn), default=0)
+    columns = [half / 2 if box is None else (box[0] + box[2] + 1) / 2 for box in boxes]
+    front, side = (np.ascontiguousarray(rgb[:, start : start + half]) for start in starts)
+    return SheetSplit(
+        front=front,
+        side=side,
+        origin_front=(float(columns[0]), float(ground)),
+        origin_side=(float(columns[1]), float(ground)),
+        pixels_per_unit=float(ground - top),
+        box_front=boxes[0],
+        box_side=boxes[1],
+    )

@@ -1,0 +1,26 @@
+"""Small vector helpers on (..., 3) arrays, cheaper than their numpy counterparts on short arrays."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def cross(a, b) -> np.ndarray:
+    """(..., 3) x (..., 3) -> (..., 3) cross products (broadcasting)."""
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
+    bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx), axis=-1)
+
+
+def dot(a, b) -> np.ndarray:
+    """(..., d) . (..., d) -> (...) dot products (broadcasting)."""
+    return np.sum(np.asarray(a) * np.asarray(b), axis=-1)
+
+
+def unit(v) -> np.ndarray:
+    """(..., d) vectors scaled to unit length (zero vectors stay zero)."""
+    v = np.asarray(v, dtype=np.float64)
+    norm = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))
+    return v / np.where(norm > 0, norm, 1.0)

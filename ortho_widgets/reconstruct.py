@@ -1,0 +1,253 @@
+"""From a document to meshes: the whole pipeline, one call.
+
+``reconstruct(doc)`` runs the paper's global step (alignment strokes -> skeletons -> boundary search,
+Eq. 3 -> cross-sections -> generalized cylinders) and then, with ``refine=True``, the local refinement
+(addition and erosion strokes, marks, occlusion, Eq. 5).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import trimesh
+
+from .base_mesh.boundaries import EdgeField, Source, ViewBoundaries, fill_missing, search_view
+from .base_mesh.cross_sections import quadrant_radii, ring_offsets
+from .base_mesh.skeletons import Skeletons, sample_skeletons
+from .base_mesh.sweep import tube_faces, tube_vertices
+from .config import TOLERANCES, Resolution, Tolerances
+from .geometry.cameras import VIEW_NAMES, Camera, StereoPair
+from .geometry.vectors import cross
+
+
+@dataclass
+class PartGeometry:
+    """What the pipeline knows about one part, for the widgets and for tests.
+
+    Attributes
+    ----------
+    positions : (s, 3) skeleton samples; tangents, normals, binormals : (s, 3) frames
+    radii : (s, 4) float, the section's semi-axes a+, a-, b+, b- (world units)
+    axes : (s, 2, 3) float, the section axes e1 and e2
+    boundary_points : dict view -> (s, 2, 2) pixel boundary samples (+m side, -m side)
+    sources : dict view -> (s, 2) int8 :class:`~ortho_widgets.base_mesh.boundaries.Source` codes
+    """
+
+    positions: np.ndarray
+    tangents: np.ndarray
+    normals: np.ndarray
+    binormals: np.ndarray
+    radii: np.ndarray
+    axes: np.ndarray
+    boundary_points: dict
+    sources: dict
+
+
+@dataclass
+class Reconstruction:
+    """The result of :func:`reconstruct`.
+
+    Attributes
+    ----------
+    parts : dict part name -> closed, outward-oriented ``trimesh.Trimesh``, in document order
+    geometry : dict part name -> :class:`PartGeometry`
+    warnings : messages, each naming its part
+    timings : dict step -> milliseconds
+    fit : dict part name -> {view: residual in pixels} (filled by refinement)
+    """
+
+    parts: dict
+    geometry: dict
+    warnings: list = field(default_factory=list)
+    timings: dict = field(default_factory=dict)
+    fit: dict = field(default_factory=dict)
+
+    @cached_property
+    def mesh(self) -> trimesh.Trimesh:
+        """All parts in one ``trimesh.Trimesh`` (parts overlap; each stays a closed shell)."""
+        return concatenate(list(self.parts.values()))
+
+
+def concatenate(meshes) -> trimesh.Trimesh:
+    """Stack meshes into one (vertices and faces only, no merging)."""
+    if not meshes:
+        return trimesh.Trimesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), process=False)
+    counts = np.cumsum([0] + [len(m.vertices) for m in meshes[:-1]])
+    vertices = np.concatenate([m.vertices for m in meshes])
+    faces = np.concatenate([m.faces + offset for m, offset in zip(meshes, counts, strict=True)])
+    return trimesh.Trimesh(vertices, faces, process=False, validate=False)
+
+
+def stereo_pair(doc) -> StereoPair:
+    """The two cameras of a document."""
+    return StereoPair(Camera.from_spec("front", doc.views["front"]), Camera.from_spec("side", doc.views["side"]))
+
+
+_FIELDS: dict[int, tuple[np.ndarray, EdgeField]] = {}
+
+
+def edge_field(pixels: np.ndarray) -> EdgeField:
+    """The ray-marching field of a drawing's edges, computed once per image array.
+
+    Keyed by the array object (a document view keeps its decoded pixels), so a repeated
+    reconstruction does not even hash the image; a new array goes through the content-hashed
+    :data:`~ortho_widgets.geometry.edges.edge_cache`.
+    """
+    from .geometry.edges import edge_cache
+
+    key = id(pixels)
+    cached = _FIELDS.get(key)
+    if cached is None or cached[0] is not pixels:
+        if len(_FIELDS) >= 32:
+            _FIELDS.pop(next(iter(_FIELDS)))
+        cached = (pixels, EdgeField.from_mask(edge_cache.get(pixels)))
+        _FIELDS[key] = cached
+    return cached[1]
+
+
+def view_fields(doc) -> dict:
+    """view name -> :class:`EdgeField` of its drawing (None for a view without an image)."""
+    fields = {}
+    for name in VIEW_NAMES:
+        pixels = doc.views[name].pixels
+        fields[name] = None if pixels is None else edge_field(pixels)
+    return fields
+
+
+def reconstruct(
+    doc,
+    *,
+    samples: int = Resolution.samples,
+    ring: int = Resolution.ring,
+    refine: bool = True,
+    parts=None,
+    tolerances: Tolerances = TOLERANCES,
+) -> Reconstruction:
+    """Reconstruct every part of a document as a generalized cylinder.
+
+    Parameters
+    ----------
+    doc : :class:`~ortho_widgets.document.Document`
+    samples : cross-sections along each skeleton
+    ring : vertices per cross-section
+    refine : run the local refinement (additions, erosions, marks, occlusion, Eq. 5)
+    parts : iterable of part names to reconstruct (default: all, in document order)
+
+    Returns
+    -------
+    :class:`Reconstruction`
+    """
+    resolution = Resolution(int(samples), int(ring))
+    timings = {}
+    start = time.perf_counter()
+    selected = doc.parts if parts is None else [doc.part(name) for name in parts]
+    cameras = stereo_pair(doc)
+    fields = view_fields(doc)
+    clock = time.perf_counter()
+    timings["edges"] = (clock - start) * 1e3
+
+    skeletons = sample_skeletons(selected, cameras, resolution, tolerances)
+    warnings = list(skeletons.warnings)
+    now = time.perf_counter()
+    timings["skeletons"], clock = (now - clock) * 1e3, now
+
+    boundaries = {
+        view: search_view(fields[view], cameras[view], skeletons.positions, getattr(skeletons, f"m_{view}"))
+        for view in VIEW_NAMES
+    }
+    for view in VIEW_NAMES:
+        if fields[view] is None:
+            warnings.append(f"the {view} view has no drawing: its boundaries are guessed")
+    if refine:
+        from .refinement import refine_boundaries
+
+        warnings += refine_boundaries(doc, selected, cameras, fields, skeletons, boundaries)
+    now = time.perf_counter()
+    timings["boundaries"], clock = (now - clock) * 1e3, now
+
+    radii, more = section_radii(skeletons, boundaries, cameras, tolerances)
+    warnings += more
+    meshes, geometry = build_meshes(skeletons, boundaries, radii, resolution)
+    now = time.perf_counter()
+    timings["mesh"], clock = (now - clock) * 1e3, now
+
+    result = Reconstruction(meshes, geometry, warnings, timings)
+    if refine:
+        from .refinement import refine_meshes
+
+        refine_meshes(doc, selected, cameras, fields, skeletons, boundaries, result)
+        now = time.perf_counter()
+        timings["refine"], clock = (now - clock) * 1e3, now
+    timings["total"] = (time.perf_counter() - start) * 1e3
+    return result
+
+
+def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, tolerances: Tolerances):
+    """(c, s, 4) cross-section semi-axes from both views' boundaries, with fallbacks and warnings.
+
+    Samples with no edge within reach are interpolated along the skeleton; a side with nothing at all
+    takes the opposite side, a view with nothing takes the other view, and a part with nothing
+    anywhere gets ``tolerances.fallback_radius`` of its length.
+    """
+    warnings = []
+    world = {}
+    for view in VIEW_NAMES:
+        vb: ViewBoundaries = boundaries[view]
+        world[view] = fill_missing(vb.world(), skeletons.t)
+    for index, name in enumerate(skeletons.names):
+        missing = {view: np.isnan(boundaries[view].distance[index]).mean() for view in VIEW_NAMES}
+        for view in VIEW_NAMES:
+            if missing[view] > 0.5:
+                warnings.append(
+                    f"part {name!r}: no edge found for {missing[view]:.0%} of its {view} boundary; "
+                    "interpolated (add an addition stroke or an edge mark)"
+                )
+            w = world[view][index]
+            for side in range(2):
+                if np.isnan(w[:, side]).all():
+                    w[:, side] = w[:, 1 - side]
+                    boundaries[view].source[index, :, side] = Source.FALLBACK
+        front, side = world["front"][index], world["side"][index]
+        if np.isnan(front).all() and np.isnan(side).all():
+            front[:] = side[:] = tolerances.fallback_radius * skeletons.lengths[index]
+            warnings.append(f"part {name!r}: no boundary found in either view; built with a default radius")
+        elif np.isnan(front).all():
+            front[:] = np.nanmean(side)
+        elif np.isnan(side).all():
+            side[:] = np.nanmean(front)
+        for view in VIEW_NAMES:
+            fallback = np.isnan(boundaries[view].distance[index]) & (
+                boundaries[view].source[index] != Source.INTERPOLATED
+            )
+            boundaries[view].source[index][fallback] = Source.FALLBACK
+    e1 = skeletons.m_front
+    e2 = cross(skeletons.tangents, e1)
+    radii = quadrant_radii(world["front"], world["side"], e1, e2, skeletons.m_side)
+    floor = tolerances.min_radius_px / cameras.front.pixels_per_unit
+    return np.maximum(radii, floor), warnings
+
+
+def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, resolution: Resolution):
+    """Sweep each part's sections into a closed mesh; returns (meshes, geometry) dicts by part name."""
+    e1 = skeletons.m_front
+    e2 = cross(skeletons.tangents, e1)
+    offsets = ring_offsets(skeletons.normals, skeletons.binormals, e1, e2, radii, resolution.ring)
+    faces = tube_faces(resolution.samples, resolution.ring)
+    meshes, geometry = {}, {}
+    for index, name in enumerate(skeletons.names):
+        vertices = tube_vertices(skeletons.positions[index], offsets[index])
+        meshes[name] = trimesh.Trimesh(vertices, faces, process=False, validate=False)
+        geometry[name] = PartGeometry(
+            skeletons.positions[index],
+            skeletons.tangents[index],
+            skeletons.normals[index],
+            skeletons.binormals[index],
+            radii[index],
+            np.stack((e1[index], e2[index]), axis=1),
+            {view: boundaries[view].points()[index] for view in VIEW_NAMES},
+            {view: boundaries[view].source[index] for view in VIEW_NAMES},
+        )
+    return meshes, geometry

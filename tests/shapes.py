@@ -1,0 +1,65 @@
+"""Known shapes drawn as line drawings: ground truth for the reconstruction tests."""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from ortho_widgets.geometry.cameras import Camera, StereoPair
+from ortho_widgets.geometry.raster import mesh_silhouette, outline
+
+SIZE = (512, 512)
+ORIGIN = (256.0, 480.0)
+PIXELS_PER_UNIT = 200.0
+
+
+def cameras(size=SIZE) -> StereoPair:
+    return StereoPair(Camera("front", ORIGIN, PIXELS_PER_UNIT), Camera("side", ORIGIN, PIXELS_PER_UNIT))
+
+
+def elliptic_tube(centres, in_plane: float, depth: float, ring: int = 256) -> trimesh.Trimesh:
+    """A tube along a planar (X, Y) polyline with elliptic sections and flat ends.
+
+    Parameters
+    ----------
+    centres : (n, 3) float, points of the skeleton, all with Z = 0
+    in_plane : semi-axis in the X-Y plane (seen as half the width in the front view)
+    depth : semi-axis along Z (seen as half the width in the side view, for a vertical tube)
+    """
+    centres = np.asarray(centres, dtype=np.float64)
+    tangent = np.gradient(centres, axis=0)
+    tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
+    normal = np.cross([0.0, 0.0, 1.0], tangent)  # in the X-Y plane
+    angle = np.linspace(0, 2 * np.pi, ring, endpoint=False)
+    offsets = (
+        np.cos(angle)[None, :, None] * in_plane * normal[:, None, :]
+        + np.sin(angle)[None, :, None] * depth * np.array([0.0, 0.0, 1.0])[None, None, :]
+    )
+    vertices = np.concatenate(((centres[:, None] + offsets).reshape(-1, 3), centres[[0, -1]]))
+    n = len(centres)
+    faces = []
+    for i in range(n - 1):
+        for k in range(ring):
+            a, b = i * ring + k, i * ring + (k + 1) % ring
+            faces += [[a, b, a + ring], [b, b + ring, a + ring]]
+    for k in range(ring):
+        faces.append([n * ring, (k + 1) % ring, k])
+        last = (n - 1) * ring
+        faces.append([n * ring + 1, last + k, last + (k + 1) % ring])
+    mesh = trimesh.Trimesh(vertices, np.array(faces), process=False)
+    if mesh.volume < 0:
+        mesh.invert()
+    return mesh
+
+
+def line_drawing(mask: np.ndarray, width: int = 1) -> np.ndarray:
+    """(H, W) bool silhouette -> (H, W, 3) uint8: its outline in black ink on white paper."""
+    image = np.full(mask.shape + (3,), 255, np.uint8)
+    image[outline(mask, width)] = 0
+    return image
+
+
+def draw(mesh: trimesh.Trimesh, pair: StereoPair, size=SIZE):
+    """Front and side drawings of a mesh, and its two silhouettes."""
+    masks = {view: mesh_silhouette(mesh, pair[view], size) for view in ("front", "side")}
+    return {view: line_drawing(mask) for view, mask in masks.items()}, masks
