@@ -19,7 +19,7 @@ from .base_mesh.cross_sections import quadrant_radii, ring_offsets
 from .base_mesh.skeletons import Skeletons, sample_skeletons
 from .base_mesh.sweep import tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances
-from .geometry.cameras import VIEW_NAMES, Camera, StereoPair
+from .geometry.cameras import VIEW_NAMES, StereoPair
 from .geometry.vectors import cross
 
 
@@ -81,11 +81,6 @@ def concatenate(meshes) -> trimesh.Trimesh:
     return trimesh.Trimesh(vertices, faces, process=False, validate=False)
 
 
-def stereo_pair(doc) -> StereoPair:
-    """The two cameras of a document."""
-    return StereoPair(Camera.from_spec("front", doc.views["front"]), Camera.from_spec("side", doc.views["side"]))
-
-
 _FIELDS: dict[int, tuple[np.ndarray, EdgeField]] = {}
 
 
@@ -109,12 +104,8 @@ def edge_field(pixels: np.ndarray) -> EdgeField:
 
 
 def view_fields(doc) -> dict:
-    """view name -> :class:`EdgeField` of its drawing (None for a view without an image)."""
-    fields = {}
-    for name in VIEW_NAMES:
-        pixels = doc.views[name].pixels
-        fields[name] = None if pixels is None else edge_field(pixels)
-    return fields
+    """view name -> :class:`EdgeField` of its drawing."""
+    return {name: edge_field(doc.views[name].pixels) for name in VIEW_NAMES}
 
 
 def reconstruct(
@@ -144,7 +135,7 @@ def reconstruct(
     timings = {}
     start = time.perf_counter()
     selected = doc.parts if parts is None else [doc.part(name) for name in parts]
-    cameras = stereo_pair(doc)
+    cameras = doc.cameras
     fields = view_fields(doc)
     clock = time.perf_counter()
     timings["edges"] = (clock - start) * 1e3
@@ -158,9 +149,6 @@ def reconstruct(
         view: search_view(fields[view], cameras[view], skeletons.positions, getattr(skeletons, f"m_{view}"))
         for view in VIEW_NAMES
     }
-    for view in VIEW_NAMES:
-        if fields[view] is None:
-            warnings.append(f"the {view} view has no drawing: its boundaries are guessed")
     if refine:
         from .refinement import refine_boundaries
 

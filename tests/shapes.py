@@ -63,3 +63,34 @@ def draw(mesh: trimesh.Trimesh, pair: StereoPair, size=SIZE):
     """Front and side drawings of a mesh, and its two silhouettes."""
     masks = {view: mesh_silhouette(mesh, pair[view], size) for view in ("front", "side")}
     return {view: line_drawing(mask) for view, mask in masks.items()}, masks
+
+
+def document_for(mesh: trimesh.Trimesh, skeleton, size=SIZE):
+    """A document with the drawings of ``mesh`` and one part whose key points are ``skeleton``.
+
+    Parameters
+    ----------
+    skeleton : (n, 3) float, world key points of the part's skeleton (what a user would click)
+
+    Returns
+    -------
+    doc, masks : the Document and the two true silhouettes
+    """
+    from ortho_widgets.document import Document, Part
+
+    pair = cameras(size)
+    images, masks = draw(mesh, pair, size)
+    doc = Document.from_images(images["front"], images["side"], origin=ORIGIN, pixels_per_unit=PIXELS_PER_UNIT)
+    skeleton = np.asarray(skeleton, dtype=np.float64)
+    doc.parts.append(
+        Part("part", {"front": pair.front.project(skeleton), "side": pair.side.project(skeleton)})
+    )
+    return doc, masks
+
+
+def arc(radius: float, start: float, stop: float, centre=(0.0, 0.0), n: int = 200) -> np.ndarray:
+    """(n, 3) points of a circular arc in the X-Y plane (angles in radians)."""
+    angle = np.linspace(start, stop, n)
+    return np.column_stack(
+        (centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle), np.zeros(n))
+    )

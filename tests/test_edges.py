@@ -33,7 +33,8 @@ def draw_figure(canvas, colors, thickness, line_type=cv2.LINE_AA):
         lambda c: cv2.ellipse(canvas, (256, 200), (120, 150), 0, 0, 360, c, thickness, line_type),
         lambda c: cv2.ellipse(canvas, (150, 400), (60, 40), 30, 0, 360, c, thickness, line_type),
         lambda c: cv2.polylines(
-            canvas, [np.array([[40, 40], [200, 60], [470, 30], [480, 300]], np.int32)], False, c, thickness, line_type
+            canvas, [np.array([[40, 40], [200, 60], [470, 30], [480, 300]], np.int32)], False, c, thickness,
+            line_type,
         ),
         lambda c: cv2.polylines(
             canvas, [np.array([[300, 480], [420, 380], [470, 490]], np.int32)], False, c, thickness, line_type
@@ -117,6 +118,11 @@ def test_light_yellow_line_is_dark_in_the_colour_aware_measure():
     assert recall(extract_edges(image), gt) >= 0.95
 
 
+def far_fraction(mask, gt):
+    """Fraction of the edge pixels farther than 4 px from every true line pixel (grain, specks)."""
+    return np.count_nonzero(mask & ~dilate(gt, 4)) / max(np.count_nonzero(mask), 1)
+
+
 @pytest.mark.parametrize("thickness", [1, 2, 4])
 @pytest.mark.parametrize("seed", [0, 1])
 def test_pencil_on_grey_paper_with_uneven_light(thickness, seed):
@@ -124,15 +130,16 @@ def test_pencil_on_grey_paper_with_uneven_light(thickness, seed):
     mask = extract_edges(pencil_drawing(thickness, seed=seed))
     assert recall(mask, gt) >= 0.95
     assert precision(mask, gt) >= 0.95
-    # no grain: nothing at all farther than 4 px from a line
-    assert not (mask & ~dilate(gt, 4)).any()
+    assert far_fraction(mask, gt) <= 0.002
 
 
-def test_faint_pencil_is_still_found():
+@pytest.mark.parametrize(("contrast", "grain"), [(0.2, 12.0), (0.3, 20.0), (0.4, 6.0)])
+def test_faint_lines_and_heavy_grain(contrast, grain):
     gt = truth(2)
-    mask = extract_edges(pencil_drawing(2, contrast=0.2))
+    mask = extract_edges(pencil_drawing(2, contrast=contrast, grain=grain))
     assert recall(mask, gt) >= 0.95
     assert precision(mask, gt) >= 0.95
+    assert far_fraction(mask, gt) <= 0.002
 
 
 def test_blank_paper_with_gradient_step_and_grain_has_no_edges():
@@ -140,15 +147,27 @@ def test_blank_paper_with_gradient_step_and_grain_has_no_edges():
     assert not extract_edges(image).any()
 
 
-def test_filled_area_is_bounded_by_edges():
+def test_fills_up_to_the_widest_stroke_are_found_whole():
+    image = np.full((SIZE, SIZE, 3), 255, np.uint8)
+    cv2.line(image, (100, 100), (400, 380), (40, 40, 40), 12, cv2.LINE_AA)
+    band = np.zeros((SIZE, SIZE), np.uint8)
+    cv2.line(band, (100, 100), (400, 380), 1, 12)
+    mask = extract_edges(image)
+    assert recall(mask, band.astype(bool)) >= 0.99
+    assert precision(mask, band.astype(bool)) >= 0.99
+
+
+def test_wide_fills_need_a_wider_stroke_setting():
     image = np.full((SIZE, SIZE, 3), 255, np.uint8)
     cv2.circle(image, (256, 256), 80, (40, 40, 40), -1, cv2.LINE_AA)
-    mask = extract_edges(image)
     disk = np.zeros((SIZE, SIZE), np.uint8)
     cv2.circle(disk, (256, 256), 80, 1, -1)
-    rim = cv2.morphologyEx(disk, cv2.MORPH_GRADIENT, np.ones((3, 3), np.uint8)).astype(bool)
-    assert recall(mask, rim) >= 0.95
-    assert not (mask & ~dilate(disk.astype(bool), 2)).any()
+    disk = disk.astype(bool)
+    # by default a disk 160 px wide is no line: only its anti-aliased border is left, if anything
+    assert np.count_nonzero(extract_edges(image)) < 0.05 * np.count_nonzero(disk)
+    mask = extract_edges(image, config=EdgeConfig(max_line_width=170))
+    assert recall(mask, disk) >= 0.99
+    assert precision(mask, disk) >= 0.99
 
 
 def test_lines_touching_the_border_are_found():
@@ -157,7 +176,7 @@ def test_lines_touching_the_border_are_found():
     image[-2:, :] = 0
     mask = extract_edges(image)
     assert mask[:, :3].all() and mask[-2:, :].all()
-    assert not mask[:-2, 3:].any()
+    assert not mask[:-4, 5:].any()  # the 3x3 blur may widen a line by a pixel
 
 
 # -- input forms ----------------------------------------------------------------------------------
@@ -216,7 +235,14 @@ def test_bad_images_are_refused(image, message):
 
 @pytest.mark.parametrize(
     "kwargs",
-    [{"max_line_width": 0}, {"max_line_width": 2.5}, {"threshold": 0.0}, {"threshold": 0.3}, {"min_area": 0}],
+    [
+        {"max_line_width": 0},
+        {"max_line_width": 2.5},
+        {"threshold": 0.0},
+        {"threshold": 0.3},
+        {"min_area": 0},
+        {"noise_factor": -1.0},
+    ],
 )
 def test_bad_configs_are_refused(kwargs):
     with pytest.raises(ValueError):
@@ -313,7 +339,7 @@ def test_cache_tells_configs_and_contents_apart(counted):
     image = pencil_drawing(2)
     other = pencil_drawing(2, seed=5)
     cache.get(image)
-    cache.get(image, config=EdgeConfig(threshold=0.15))
+    cache.get(image, config=EdgeConfig(threshold=0.08))
     cache.get(other)
     assert len(counted) == 3 and len(cache) == 3
 

@@ -77,7 +77,8 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0) -> n
     Returns
     -------
     distance : (r,) float, pixels from the origin to the line's centre; NaN where no line lies within
-        reach or the ray leaves the image first
+        reach, where the ray leaves the image first, or where it starts on a line (a skeleton sample on a
+        drawn line, such as a flat end or a crossing line, says nothing about the part's width there)
     """
     origins = np.asarray(origins, dtype=np.float64)
     directions = np.asarray(directions, dtype=np.float64)
@@ -97,35 +98,7 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0) -> n
         keep = inside & ~arrived & (along <= r)
         if not keep.all():
             active, o, d, r, along = active[keep], o[keep], d[keep], r[keep], along[keep]
-    result = _line_centres(field, origins, directions, near)
-    starts_on_line = np.flatnonzero(on_line)
-    if starts_on_line.size:
-        result[starts_on_line] = _run_lengths(
-            field, origins[starts_on_line], directions[starts_on_line], travelled[starts_on_line],
-            reach[starts_on_line],
-        )
-    return result
-
-
-def _run_lengths(field: EdgeField, origins, directions, start, reach) -> np.ndarray:
-    """For rays that start on a line: where they leave its ink.
-
-    A skeleton end on the outline sees a short run across a rounded tip (radius ~0) but a long one
-    along a flat end (the run ends at the corner: the end's radius).
-    """
-    exit_at = np.asarray(start, dtype=np.float64).copy()
-    steps = _FINE * np.arange(1, 129)
-    active = np.arange(len(origins))
-    while active.size:  # 64 pixels of the ray per pass, every unfinished ray at once
-        along = exit_at[active, None] + steps[None, :]
-        on_line, inside = _lookup(field.mask, origins[active, None] + along[..., None] * directions[active, None])
-        on_line &= inside & (along <= reach[active, None])
-        left = ~on_line
-        ended = left.any(axis=1)
-        first_off = np.argmax(left, axis=1)
-        exit_at[active] = np.where(ended, along[np.arange(len(active)), first_off] - _FINE, along[:, -1])
-        active = active[~ended]
-    return exit_at
+    return _line_centres(field, origins, directions, near)
 
 
 def _line_centres(field: EdgeField, origins, directions, near) -> np.ndarray:
@@ -241,21 +214,18 @@ def view_rays(camera, positions: np.ndarray, measured: np.ndarray):
     return origins, pixel_dirs / np.maximum(scale, 1e-12)[..., None], scale
 
 
-def search_view(field: EdgeField | None, camera, positions, measured, *, reach=None) -> ViewBoundaries:
+def search_view(field: EdgeField, camera, positions, measured, *, reach=None) -> ViewBoundaries:
     """Eq. 3 in one view for every skeleton sample of every part, on both sides of the skeleton.
 
-    ``field`` None (a view without a drawing) finds nothing. ``reach`` defaults to the image diagonal.
+    ``reach`` (pixels) defaults to the image diagonal.
     """
     origins, directions, scale = view_rays(camera, positions, measured)
     c, s = origins.shape[:2]
-    if field is None:
-        distance = np.full((c, s, 2), np.nan)
-    else:
-        if reach is None:
-            reach = float(np.hypot(*field.shape))
-        o = np.repeat(origins.reshape(-1, 1, 2), 2, axis=1).reshape(-1, 2)
-        d = (directions.reshape(-1, 1, 2) * np.array([1.0, -1.0])[None, :, None]).reshape(-1, 2)
-        distance = march_to_edges(field, o, d, reach).reshape(c, s, 2)
+    if reach is None:
+        reach = float(np.hypot(*field.shape))
+    o = np.repeat(origins.reshape(-1, 1, 2), 2, axis=1).reshape(-1, 2)
+    d = (directions.reshape(-1, 1, 2) * np.array([1.0, -1.0])[None, :, None]).reshape(-1, 2)
+    distance = march_to_edges(field, o, d, reach).reshape(c, s, 2)
     source = np.where(np.isnan(distance), Source.INTERPOLATED, Source.EDGE).astype(np.int8)
     return ViewBoundaries(origins, directions, scale, distance, source)
 

@@ -71,8 +71,15 @@ def choice_problem(value, choices: tuple[str, ...], path: str) -> str | None:
     return None
 
 
-def extra_problems(extra, known: tuple[str, ...], path: str, *, strict: bool, nested: str | None = None,
-                   nested_known: tuple[str, ...] = VIEWS) -> list[str]:
+def extra_problems(
+    extra,
+    known: tuple[str, ...],
+    path: str,
+    *,
+    strict: bool,
+    nested: str | None = None,
+    nested_known: tuple[str, ...] = VIEWS,
+) -> list[str]:
     """Problems with an object's ``extra`` dict of unknown keys.
 
     An extra key may not shadow a known key, except ``nested``: the unknown entries of the mapping
@@ -86,28 +93,45 @@ def extra_problems(extra, known: tuple[str, ...], path: str, *, strict: bool, ne
     for key, value in extra.items():
         if key == nested:
             if not isinstance(value, dict) or any(k in nested_known for k in value):
-                problems.append(f"{prefix}{key}: extra[{key!r}] must be a dict of unknown entries, got {show(value)}")
+                problems.append(
+                    f"{prefix}{key}: extra[{key!r}] must be a dict of unknown entries, got {show(value)}"
+                )
             elif strict:
                 problems += [f"{prefix}{key}.{k}: unknown key (strict=True)" for k in value]
         elif key in known:
-            problems.append(f"{prefix}{key}: is a known key, set the attribute instead of putting it in extra")
+            problems.append(
+                f"{prefix}{key}: is a known key, set the attribute instead of putting it in extra"
+            )
         elif strict:
             problems.append(f"{prefix}{key}: unknown key (strict=True)")
     return problems
 
 
 def show(value, limit: int = 60) -> str:
-    """Short JSON-like text of a value, for error messages (``-3.0`` shows as ``-3``)."""
-    if isinstance(value, (float, np.floating)) and np.isfinite(value) and float(value).is_integer():
-        if abs(value) < 1e15:
-            return str(int(value))
+    """Short JSON-like text of a value for error messages; integral floats show as integers (-3.0 as -3)."""
+    text = _text(value)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _text(value) -> str:
     if isinstance(value, np.ndarray):
         return f"an array of shape {value.shape}"
-    try:
-        text = json.dumps(value, default=lambda v: type(v).__name__)
-    except (TypeError, ValueError):
-        text = repr(value)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(map(_text, value)) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{json.dumps(str(k))}: {_text(v)}" for k, v in value.items()) + "}"
+    if (
+        isinstance(value, (float, np.floating))
+        and np.isfinite(value)
+        and float(value).is_integer()
+        and abs(value) < 1e15
+    ):
+        return str(int(value))
+    if isinstance(value, (np.generic,)):
+        value = value.item()
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return json.dumps(value)
+    return type(value).__name__
 
 
 def copy_json(value):

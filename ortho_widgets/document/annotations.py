@@ -9,7 +9,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._fields import VIEWS, as_points, choice_problem, copy_json, extra_problems, points_problem, positive_problem, show
+from ._fields import (
+    VIEWS,
+    as_points,
+    choice_problem,
+    copy_json,
+    extra_problems,
+    points_problem,
+    positive_problem,
+    show,
+)
 
 STROKE_KEYS = ("view", "points")
 MARK_KEYS = ("view", "kind", "points", "width")
@@ -39,9 +48,13 @@ class Stroke:
 
     def problems(self, path: str, *, strict: bool) -> list[str]:
         """Every problem of this stroke, each naming ``path.field``."""
-        found = [choice_problem(self.view, VIEWS, f"{path}.view"),
-                 points_problem(self.points, f"{path}.points", minimum=2)]
-        return [p for p in found if p is not None] + extra_problems(self.extra, STROKE_KEYS, path, strict=strict)
+        found = [
+            choice_problem(self.view, VIEWS, f"{path}.view"),
+            points_problem(self.points, f"{path}.points", minimum=2),
+        ]
+        return [p for p in found if p is not None] + extra_problems(
+            self.extra, STROKE_KEYS, path, strict=strict
+        )
 
     def to_json(self) -> dict:
         """The stroke object of the file."""
@@ -50,7 +63,9 @@ class Stroke:
     def __eq__(self, other) -> bool:
         if type(other) is not type(self):
             return NotImplemented
-        return (self.view == other.view and _same_points(self.points, other.points) and self.extra == other.extra)
+        return (
+            self.view == other.view and _same_points(self.points, other.points) and self.extra == other.extra
+        )
 
     __hash__ = None
 
@@ -85,11 +100,15 @@ class Mark:
 
     def problems(self, path: str, *, strict: bool) -> list[str]:
         """Every problem of this mark, each naming ``path.field``."""
-        found = [choice_problem(self.view, VIEWS, f"{path}.view"),
-                 choice_problem(self.kind, MARK_KINDS, f"{path}.kind"),
-                 points_problem(self.points, f"{path}.points", minimum=2),
-                 positive_problem(self.width, f"{path}.width")]
-        return [p for p in found if p is not None] + extra_problems(self.extra, MARK_KEYS, path, strict=strict)
+        found = [
+            choice_problem(self.view, VIEWS, f"{path}.view"),
+            choice_problem(self.kind, MARK_KINDS, f"{path}.kind"),
+            points_problem(self.points, f"{path}.points", minimum=2),
+            positive_problem(self.width, f"{path}.width"),
+        ]
+        return [p for p in found if p is not None] + extra_problems(
+            self.extra, MARK_KEYS, path, strict=strict
+        )
 
     def to_json(self) -> dict:
         """The mark object of the file (``width`` left out when the file had none and it is the default)."""
@@ -102,13 +121,19 @@ class Mark:
     def __eq__(self, other) -> bool:
         if type(other) is not type(self):
             return NotImplemented
-        return (self.view == other.view and self.kind == other.kind and self.width == other.width
-                and _same_points(self.points, other.points) and self.extra == other.extra)
+        return (
+            self.view == other.view
+            and self.kind == other.kind
+            and self.width == other.width
+            and _same_points(self.points, other.points)
+            and self.extra == other.extra
+        )
 
     __hash__ = None
 
     def __repr__(self) -> str:
-        return f"Mark(view={self.view!r}, kind={self.kind!r}, points={_shape(self.points)}, width={self.width!r})"
+        points = _shape(self.points)
+        return f"Mark(view={self.view!r}, kind={self.kind!r}, points={points}, width={self.width!r})"
 
 
 @dataclass(eq=False, repr=False)
@@ -118,8 +143,8 @@ class Part:
     Parameters
     ----------
     name : unique non-empty name in the document
-    alignment : ``{"front": (n, 2), "side": (n, 2)}`` float64 key points of the skeleton, n >= 2, corresponding
-        by index; key point i's Y must agree in both views within 1 pixel (the epipolar constraint)
+    alignment : ``{"front": (n, 2), "side": (n, 2)}`` float64 key points of the skeleton, n >= 2,
+        corresponding by index; key point i's Y must agree in both views within 1 pixel (epipolar constraint)
     additions, erosions : lists of :class:`Stroke`
     marks : list of :class:`Mark`
     extra : unknown keys of the part object, written back in place; ``extra["alignment"]`` holds the unknown
@@ -142,8 +167,11 @@ class Part:
         """Every problem of this part on its own (names and the epipolar check are the document's)."""
         found = []
         if not isinstance(self.name, str) or not self.name:
-            found.append(f"{path}.name: missing" if self.name is None
-                         else f"{path}.name: expected a non-empty string, got {show(self.name)}")
+            found.append(
+                f"{path}.name: missing"
+                if self.name is None
+                else f"{path}.name: expected a non-empty string, got {show(self.name)}"
+            )
         found += _alignment_problems(self.alignment, f"{path}.alignment")
         for key in STROKE_LISTS:
             items, kind = getattr(self, key), Mark if key == "marks" else Stroke
@@ -174,15 +202,19 @@ class Part:
     def __eq__(self, other) -> bool:
         if not isinstance(other, Part):
             return NotImplemented
-        return (self.name == other.name and self.extra == other.extra
-                and _same_alignment(self.alignment, other.alignment)
-                and all(getattr(self, key) == getattr(other, key) for key in STROKE_LISTS))
+        return (
+            self.name == other.name
+            and self.extra == other.extra
+            and _same_alignment(self.alignment, other.alignment)
+            and all(getattr(self, key) == getattr(other, key) for key in STROKE_LISTS)
+        )
 
     __hash__ = None
 
     def __repr__(self) -> str:
-        counts = ", ".join(f"{key}={len(getattr(self, key))}" for key in STROKE_LISTS
-                           if isinstance(getattr(self, key), list))
+        counts = ", ".join(
+            f"{key}={len(getattr(self, key))}" for key in STROKE_LISTS if isinstance(getattr(self, key), list)
+        )
         key_points = len(self.alignment.get("front", ())) if isinstance(self.alignment, dict) else "?"
         return f"Part(name={self.name!r}, key_points={key_points}, {counts})"
 
@@ -191,7 +223,7 @@ def _alignment_problems(alignment, path: str) -> list[str]:
     if alignment is None:
         return [f"{path}: missing"]
     if not isinstance(alignment, dict):
-        return [f"{path}: expected an object with \"front\" and \"side\" key points, got {show(alignment)}"]
+        return [f'{path}: expected an object with "front" and "side" key points, got {show(alignment)}']
     found = []
     for view in VIEWS:
         if view not in alignment:
@@ -203,8 +235,11 @@ def _alignment_problems(alignment, path: str) -> list[str]:
         counts = {view: len(alignment[view]) for view in VIEWS}
         if counts["front"] != counts["side"]:
             found.append(f"{path}.side: {counts['side']} key points, front has {counts['front']}")
-    found += [f"{path}.{view}: unknown view; put other keys in part.extra['alignment']"
-              for view in alignment if view not in VIEWS]
+    found += [
+        f"{path}.{view}: unknown view; put other keys in part.extra['alignment']"
+        for view in alignment
+        if view not in VIEWS
+    ]
     return found
 
 
@@ -221,4 +256,6 @@ def _same_alignment(a, b) -> bool:
 
 
 def _shape(points) -> str:
-    return f"<{points.shape[0]} points>" if isinstance(points, np.ndarray) and points.ndim == 2 else repr(points)
+    return (
+        f"<{points.shape[0]} points>" if isinstance(points, np.ndarray) and points.ndim == 2 else repr(points)
+    )

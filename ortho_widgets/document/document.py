@@ -15,7 +15,6 @@ from pathlib import Path
 import numpy as np
 
 from ..geometry.cameras import Camera, StereoPair
-from . import images
 from ._fields import VIEWS, copy_json, extra_problems, show
 from .annotations import MARK_KEYS, PART_KEYS, STROKE_KEYS, STROKE_LISTS, Mark, Part, Stroke
 from .errors import DocumentError, UnknownPartError
@@ -63,7 +62,9 @@ class Document:
 
     # -- construction ---------------------------------------------------------------------------------
     @classmethod
-    def load(cls, path, *, allow_outside: bool = False, strict: bool = False, check_images: bool = True) -> Document:
+    def load(
+        cls, path, *, allow_outside: bool = False, strict: bool = False, check_images: bool = True
+    ) -> Document:
         """Read a document file.
 
         Parameters
@@ -82,12 +83,24 @@ class Document:
             data = json.loads(text)
         except json.JSONDecodeError as error:
             raise DocumentError(f"document: {path} is not valid JSON: {error}") from None
-        return cls.from_dict(data, base_dir=path.parent.absolute(), allow_outside=allow_outside, strict=strict,
-                             check_images=check_images)
+        return cls.from_dict(
+            data,
+            base_dir=path.parent.absolute(),
+            allow_outside=allow_outside,
+            strict=strict,
+            check_images=check_images,
+        )
 
     @classmethod
-    def from_dict(cls, data, *, base_dir=None, allow_outside: bool = False, strict: bool = False,
-                  check_images: bool = False) -> Document:
+    def from_dict(
+        cls,
+        data,
+        *,
+        base_dir=None,
+        allow_outside: bool = False,
+        strict: bool = False,
+        check_images: bool = False,
+    ) -> Document:
         """The document of a parsed JSON object; options as :meth:`load` (``check_images`` is off here).
 
         Raises :class:`DocumentError` listing every problem.
@@ -96,8 +109,11 @@ class Document:
         doc = _parse_document(data, base_dir, problems)
         if doc is not None:
             reported = tuple(p.split(": ", 1)[0] for p in problems)
-            problems += [p for p in doc.validate(allow_outside=allow_outside, strict=strict, check_images=check_images)
-                         if not _under(p.split(": ", 1)[0], reported)]
+            problems += [
+                p
+                for p in doc.validate(allow_outside=allow_outside, strict=strict, check_images=check_images)
+                if not _under(p.split(": ", 1)[0], reported)
+            ]
         if problems:
             raise DocumentError(list(dict.fromkeys(problems)))
         return doc
@@ -118,10 +134,13 @@ class Document:
         epipolar line in both. ``base_dir`` is the folder of the first image given as a path.
         """
         views = {name: _view_of(image) for name, image in (("front", front), ("side", side))}
-        height = views["front"].shape[0]
         for name, view in views.items():
-            view.origin = _per_view(origin, name, "origin") or (view.shape[1] / 2.0, height / 2.0)
-            view.pixels_per_unit = _per_view(pixels_per_unit, name, "pixels_per_unit") or height / 2.0
+            view.origin = _per_view(origin, name, "origin")
+            view.pixels_per_unit = _per_view(pixels_per_unit, name, "pixels_per_unit")
+            if view.origin is None:
+                view.origin = (view.shape[1] / 2.0, views["front"].shape[0] / 2.0)
+            if view.pixels_per_unit is None:
+                view.pixels_per_unit = views["front"].shape[0] / 2.0
             view.__post_init__()
         folders = [view.base_dir for view in views.values() if view.base_dir is not None]
         doc = cls(views, [], folders[0] if folders else None)
@@ -132,16 +151,19 @@ class Document:
 
     @classmethod
     def from_sheet(cls, image, **kw) -> Document:
-        """A document with no parts from a Dust3D-style reference sheet: front on the left half, side on the right.
+        """A document with no parts from a Dust3D-style reference sheet: front left half, side right half.
 
-        ``image`` is an array or a path; ``kw`` goes to :func:`ortho_widgets.geometry.sheets.split_sheet`.
+        ``image`` is an array or a path; ``kw`` goes to :func:`ortho_widgets.geometry.sheets.split_sheet`,
+        which chooses the shared origin row (the ground) and the scale. Both views are in memory (saving
+        embeds them).
         """
         from ..geometry.sheets import split_sheet
 
-        rgb = _view_of(image).pixels
-        front, side, origin_front, origin_side, pixels_per_unit = split_sheet(rgb, **kw)
-        views = {"front": ViewSpec.from_array(front, origin_front, pixels_per_unit),
-                 "side": ViewSpec.from_array(side, origin_side, pixels_per_unit)}
+        split = split_sheet(_view_of(image).pixels, **kw)
+        views = {
+            "front": ViewSpec.from_array(split.front, split.origin_front, split.pixels_per_unit),
+            "side": ViewSpec.from_array(split.side, split.origin_side, split.pixels_per_unit),
+        }
         return cls(views, [])
 
     # -- access ---------------------------------------------------------------------------------------
@@ -161,7 +183,9 @@ class Document:
     @property
     def cameras(self) -> StereoPair:
         """The front and side cameras of the views (:mod:`ortho_widgets.geometry.cameras`)."""
-        return StereoPair(Camera.from_spec("front", self.views["front"]), Camera.from_spec("side", self.views["side"]))
+        return StereoPair(
+            Camera.from_spec("front", self.views["front"]), Camera.from_spec("side", self.views["side"])
+        )
 
     def key_points(self, name: str) -> np.ndarray:
         """(n, 3) world key points of part ``name``: X from front, Z from side, Y the mean of both (spec)."""
@@ -174,7 +198,9 @@ class Document:
         return copy.deepcopy(self)
 
     # -- checks ---------------------------------------------------------------------------------------
-    def validate(self, *, allow_outside: bool = False, strict: bool = False, check_images: bool = False) -> list[str]:
+    def validate(
+        self, *, allow_outside: bool = False, strict: bool = False, check_images: bool = False
+    ) -> list[str]:
         """Every problem of the document, each ``"field.path: problem"``; empty when it is valid.
 
         Options as :meth:`load`. Checks the spec's rules: views, parts, unique names, key point counts,
@@ -189,13 +215,21 @@ class Document:
             if views_ok and view is None:
                 problems.append(f"views.{name}: missing")
             elif isinstance(view, ViewSpec):
-                problems += view.problems(f"views.{name}", side=name == "side", allow_outside=allow_outside,
-                                          strict=strict, check_images=check_images)
+                problems += view.problems(
+                    f"views.{name}",
+                    side=name == "side",
+                    allow_outside=allow_outside,
+                    strict=strict,
+                    check_images=check_images,
+                )
             elif views_ok:
                 problems.append(f"views.{name}: expected a ViewSpec, got {type(view).__name__}")
         if views_ok:
-            problems += [f"views.{name}: unknown view; put other keys in doc.extra['views']"
-                         for name in self.views if name not in VIEWS]
+            problems += [
+                f"views.{name}: unknown view; put other keys in doc.extra['views']"
+                for name in self.views
+                if name not in VIEWS
+            ]
         cameras_ok = not problems
         if not isinstance(self.parts, list):
             problems.append(f"parts: expected a list, got {show(self.parts)}")
@@ -238,9 +272,13 @@ class Document:
         views = {}
         for name in VIEWS:
             view = self.views[name]
-            data = {"image": view.image_ref(folder, embed_outside=embed_outside), "origin": list(view.origin),
-                    "pixels_per_unit": view.pixels_per_unit}
-            written = name == "side" if not view._absent else "flip" not in view._absent
+            data = {
+                "image": view.image_ref(folder, embed_outside=embed_outside),
+                "origin": list(view.origin),
+                "pixels_per_unit": view.pixels_per_unit,
+            }
+            # a view built in code writes flip on the side only; a parsed one wherever its file had it
+            written = name == "side" if view._absent is None else "flip" not in view._absent
             if written or view.flip:
                 data["flip"] = view.flip
             data.update(copy_json(view.extra))
@@ -253,7 +291,7 @@ class Document:
         return data
 
     def save(self, path) -> None:
-        """Write the document to ``path`` atomically (a temporary file in the same folder, fsync, ``os.replace``).
+        """Write the document to ``path`` atomically: a temporary file in its folder, fsync, ``os.replace``.
 
         Relative image paths are rebased onto the new folder; an image that would then leave the folder, or
         that exists only in memory, is embedded as a ``data:image/png;base64,`` URI. The document in memory
@@ -293,15 +331,19 @@ def _parse_document(data, base_dir, problems: list[str]) -> Document | None:
         return None
     fmt, version = data.get("format"), data.get("version")
     if fmt != FORMAT:
-        problems.append("format: missing" if "format" not in data
-                        else f"format: expected {json.dumps(FORMAT)}, got {show(fmt)}")
+        problems.append(
+            "format: missing"
+            if "format" not in data
+            else f"format: expected {json.dumps(FORMAT)}, got {show(fmt)}"
+        )
     if "version" not in data:
         problems.append("version: missing")
     elif not isinstance(version, int) or isinstance(version, bool):
         problems.append(f"version: expected an integer, got {show(version)}")
     elif version > VERSION:
-        problems.append(f"version: {version} is newer than this ortho-widgets supports ({VERSION}); "
-                        "upgrade the package")
+        problems.append(
+            f"version: {version} is newer than this ortho-widgets supports ({VERSION}); upgrade the package"
+        )
     elif version < 1:
         problems.append(f"version: {version} is not a version of the format (versions start at 1)")
     if problems:
@@ -312,7 +354,7 @@ def _parse_document(data, base_dir, problems: list[str]) -> Document | None:
     if raw_views is None:
         problems.append("views: missing")
     elif not isinstance(raw_views, dict):
-        problems.append(f"views: expected an object with \"front\" and \"side\", got {show(raw_views)}")
+        problems.append(f'views: expected an object with "front" and "side", got {show(raw_views)}')
     else:
         for name, raw in raw_views.items():
             if name not in VIEWS:
@@ -330,9 +372,14 @@ def _parse_document(data, base_dir, problems: list[str]) -> Document | None:
 def _parse_view(raw: dict, path: str, problems: list[str]) -> ViewSpec:
     if "image" not in raw:
         problems.append(f"{path}.image: missing")
-    view = ViewSpec(raw.get("image"), raw.get("origin"), raw.get("pixels_per_unit"), raw.get("flip", False),
-                    {k: copy_json(v) for k, v in raw.items() if k not in VIEW_KEYS})
-    view._absent = frozenset(k for k in ("flip",) if k not in raw) | {"parsed"}
+    view = ViewSpec(
+        raw.get("image"),
+        raw.get("origin"),
+        raw.get("pixels_per_unit"),
+        raw.get("flip", False),
+        {k: copy_json(v) for k, v in raw.items() if k not in VIEW_KEYS},
+    )
+    view._absent = frozenset(k for k in ("flip",) if k not in raw)
     return view
 
 
@@ -344,20 +391,29 @@ def _parse_part(raw: dict, path: str, problems: list[str]) -> Part:
         if unknown:
             extra["alignment"] = unknown
         alignment = {k: v for k, v in alignment.items() if k in VIEWS}
-    lists = {key: _parse_list(raw, key, path, _parse_mark if key == "marks" else _parse_stroke, problems)
-             for key in STROKE_LISTS}
+    lists = {
+        key: _parse_list(raw, key, path, _parse_mark if key == "marks" else _parse_stroke, problems)
+        for key in STROKE_LISTS
+    }
     part = Part(raw.get("name"), alignment, *(items or [] for items in lists.values()), extra)
     part._absent = frozenset(key for key, items in lists.items() if items is None)
     return part
 
 
 def _parse_stroke(raw: dict, path: str, problems: list[str]) -> Stroke:
-    return Stroke(raw.get("view"), raw.get("points"), {k: copy_json(v) for k, v in raw.items() if k not in STROKE_KEYS})
+    return Stroke(
+        raw.get("view"), raw.get("points"), {k: copy_json(v) for k, v in raw.items() if k not in STROKE_KEYS}
+    )
 
 
 def _parse_mark(raw: dict, path: str, problems: list[str]) -> Mark:
-    mark = Mark(raw.get("view"), raw.get("points"), raw.get("kind"), raw.get("width", 6.0),
-                {k: copy_json(v) for k, v in raw.items() if k not in MARK_KEYS})
+    mark = Mark(
+        raw.get("view"),
+        raw.get("points"),
+        raw.get("kind"),
+        raw.get("width", 6.0),
+        {k: copy_json(v) for k, v in raw.items() if k not in MARK_KEYS},
+    )
     mark._absent = frozenset() if "width" in raw else frozenset({"width"})
     return mark
 
@@ -389,10 +445,13 @@ def _epipolar_problems(cameras: StereoPair, part: Part, path: str) -> list[str]:
     """Key points whose front and side Y disagree by more than :data:`EPIPOLAR_TOLERANCE_PX` front pixels."""
     front, side = part.alignment["front"], part.alignment["side"]
     _, disagreement = cameras.triangulate(front, side)
-    return [f"{path}.alignment: key point {i} of part {json.dumps(part.name)} is {disagreement[i]:.3g} front pixels "
-            f"off its epipolar line (front y={show(front[i, 1])}, side y={show(side[i, 1])}); "
-            f"the views must agree within {show(EPIPOLAR_TOLERANCE_PX)} pixel"
-            for i in np.flatnonzero(disagreement > EPIPOLAR_TOLERANCE_PX + _ROUNDOFF)]
+    name = json.dumps(part.name)
+    return [
+        f"{path}.alignment: key point {i} of part {name} is {disagreement[i]:.3g} front pixels "
+        f"off its epipolar line (front y={show(front[i, 1])}, side y={show(side[i, 1])}); "
+        f"the views must agree within {show(EPIPOLAR_TOLERANCE_PX)} pixel"
+        for i in np.flatnonzero(disagreement > EPIPOLAR_TOLERANCE_PX + _ROUNDOFF)
+    ]
 
 
 # -- helpers ------------------------------------------------------------------------------------------
@@ -417,7 +476,10 @@ def _format_json(value, depth: int = 0) -> str:
     """JSON text with objects and lists of objects one item a line, and number arrays on one line."""
     pad, inner = "  " * depth, "  " * (depth + 1)
     if isinstance(value, dict) and value:
-        items = (f"{inner}{json.dumps(k, ensure_ascii=False)}: {_format_json(v, depth + 1)}" for k, v in value.items())
+        items = (
+            f"{inner}{json.dumps(k, ensure_ascii=False)}: {_format_json(v, depth + 1)}"
+            for k, v in value.items()
+        )
         return "{\n" + ",\n".join(items) + "\n" + pad + "}"
     if isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
         return "[\n" + ",\n".join(inner + _format_json(v, depth + 1) for v in value) + "\n" + pad + "]"

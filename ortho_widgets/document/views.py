@@ -43,7 +43,9 @@ class ViewSpec:
     _pixels: np.ndarray | None = field(default=None, init=False)
     _png_uri: str | None = field(default=None, init=False)
     _name: str = field(default="view", init=False)  # "views.front" once a Document holds it
-    _absent: frozenset = field(default=frozenset(), init=False)  # optional keys the file did not have
+    _absent: frozenset | None = field(
+        default=None, init=False
+    )  # optional keys the file lacked; None: built in code
 
     def __post_init__(self) -> None:
         origin = self.origin
@@ -84,7 +86,9 @@ class ViewSpec:
         if self._pixels is None:
             what = f"{self._name}.image"
             if not isinstance(self.image, str):
-                raise DocumentError(f"{what}: no image (expected a path or a data: URI, got {show(self.image)})")
+                raise DocumentError(
+                    f"{what}: no image (expected a path or a data: URI, got {show(self.image)})"
+                )
             self._pixels = images.decode(images.reference_bytes(self.image, self.base_dir, what), what)
         return self._pixels
 
@@ -112,7 +116,9 @@ class ViewSpec:
         return image
 
     # -- checks -------------------------------------------------------------------------------------
-    def problems(self, path: str, *, side: bool, allow_outside: bool, strict: bool, check_images: bool) -> list[str]:
+    def problems(
+        self, path: str, *, side: bool, allow_outside: bool, strict: bool, check_images: bool
+    ) -> list[str]:
         """Every problem of this view, each naming ``path.field`` (``side``: whether it is the side view)."""
         found = [
             images.reference_problem(self.image, f"{path}.image", allow_outside=allow_outside),
@@ -123,7 +129,12 @@ class ViewSpec:
             found.append(f"{path}.flip: expected true or false, got {show(self.flip)}")
         elif self.flip and not side:
             found.append(f"{path}.flip: only the side view can be flipped")
-        if check_images and found[0] is None and isinstance(self.image, str) and not images.is_data_uri(self.image):
+        if (
+            check_images
+            and found[0] is None
+            and isinstance(self.image, str)
+            and not images.is_data_uri(self.image)
+        ):
             file = images.resolve(self.image, self.base_dir)
             if not file.is_file():
                 found.append(f"{path}.image: file not found: {self.image!r} (looked in {file.parent})")
@@ -135,7 +146,10 @@ class ViewSpec:
         if not isinstance(other, ViewSpec):
             return NotImplemented
         if (self.origin, self.pixels_per_unit, self.flip, self.extra) != (
-            other.origin, other.pixels_per_unit, other.flip, other.extra
+            other.origin,
+            other.pixels_per_unit,
+            other.flip,
+            other.extra,
         ):
             return False
         if isinstance(self.image, str) and isinstance(other.image, str):
@@ -146,10 +160,21 @@ class ViewSpec:
     __hash__ = None
 
     def __deepcopy__(self, memo) -> ViewSpec:
-        view = ViewSpec(self.image, self.origin, self.pixels_per_unit, self.flip, copy_json(self.extra),
-                        base_dir=self.base_dir)
+        view = ViewSpec(
+            self.image,
+            self.origin,
+            self.pixels_per_unit,
+            self.flip,
+            copy_json(self.extra),
+            base_dir=self.base_dir,
+        )
         # the caches are read-only, so the copy can share them
-        view._pixels, view._png_uri, view._name, view._absent = self._pixels, self._png_uri, self._name, self._absent
+        view._pixels, view._png_uri, view._name, view._absent = (
+            self._pixels,
+            self._png_uri,
+            self._name,
+            self._absent,
+        )
         return view
 
     def __repr__(self) -> str:
@@ -158,8 +183,10 @@ class ViewSpec:
             image = f"{image[:30]}...({len(image)} chars)"
         elif image is None:
             image = "<in memory>"
-        return (f"ViewSpec(image={image!r}, origin={self.origin!r}, pixels_per_unit={self.pixels_per_unit!r}, "
-                f"flip={self.flip!r})")
+        return (
+            f"ViewSpec(image={image!r}, origin={self.origin!r}, pixels_per_unit={self.pixels_per_unit!r}, "
+            f"flip={self.flip!r})"
+        )
 
 
 def _origin_problem(origin, path: str) -> str | None:

@@ -21,15 +21,20 @@ def remove_coincident(points: np.ndarray, tolerance: float) -> np.ndarray:
 
 
 def catmull_rom_tangents(points: np.ndarray, knots: np.ndarray) -> np.ndarray:
-    """Tangents (n, d) of the non-uniform Catmull-Rom spline through (n, d) ``points`` at ``knots`` (n,).
+    """Tangents (n, d) of the Catmull-Rom spline through (n, d) ``points`` at chord-length ``knots`` (n,).
 
-    Interior key points get the secant of their neighbours, ends the one-sided difference, both
-    scaled per unit of the chord-length parameter.
+    Each tangent is the derivative of the parabola through the key point and its neighbours (Bessel
+    tangents: the non-uniform Catmull-Rom rule); at the ends the parabola through the last three key
+    points, so a skeleton clicked along an arc leaves its ends along the arc. Per unit of ``knots``.
     """
+    h = np.diff(knots)[:, None]
+    slope = np.diff(points, axis=0) / h
+    if len(points) == 2:
+        return np.concatenate((slope, slope))
     tangents = np.empty_like(points)
-    tangents[1:-1] = (points[2:] - points[:-2]) / (knots[2:] - knots[:-2])[:, None]
-    tangents[0] = (points[1] - points[0]) / (knots[1] - knots[0])
-    tangents[-1] = (points[-1] - points[-2]) / (knots[-1] - knots[-2])
+    tangents[1:-1] = (h[1:] * slope[:-1] + h[:-1] * slope[1:]) / (h[:-1] + h[1:])
+    tangents[0] = slope[0] * (2 * h[0] + h[1]) / (h[0] + h[1]) - slope[1] * h[0] / (h[0] + h[1])
+    tangents[-1] = slope[-1] * (2 * h[-1] + h[-2]) / (h[-2] + h[-1]) - slope[-2] * h[-1] / (h[-2] + h[-1])
     return tangents
 
 

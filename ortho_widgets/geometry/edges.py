@@ -31,10 +31,13 @@ class EdgeConfig:
 
     #: (px) the widest stroke found whole; a wider dark area (a scribbled fill) keeps a rim about this wide
     max_line_width: int = 15
-    #: relative darkness (0..1) a pixel needs to belong to a line
-    threshold: float = 0.10
+    #: relative darkness (0..1) a pixel needs to belong to a line, on clean paper
+    threshold: float = 0.06
     #: relative darkness (0..1) some pixel of every kept line reaches (hysteresis: faint ends stay attached)
-    strong_threshold: float = 0.20
+    strong_threshold: float = 0.12
+    #: on grainy paper both thresholds rise, keeping their ratio, to at least this many times the median
+    #: relative darkness of the image (the paper's grain: lines cover far less than half of a drawing)
+    noise_factor: float = 2.5
     #: (px) lines with fewer pixels are dropped as paper grain and specks
     min_area: int = 24
 
@@ -46,6 +49,8 @@ class EdgeConfig:
                 "thresholds must satisfy 0 < threshold <= strong_threshold < 1, "
                 f"got threshold={self.threshold}, strong_threshold={self.strong_threshold}"
             )
+        if not self.noise_factor >= 0:
+            raise ValueError(f"noise_factor must be a non-negative number, got {self.noise_factor}")
         if int(self.min_area) != self.min_area or self.min_area < 1:
             raise ValueError(f"min_area must be a positive integer, got {self.min_area}")
 
@@ -123,8 +128,10 @@ def extract_edges(image, *, config: EdgeConfig = EdgeConfig()) -> np.ndarray:
     A pixel is on a line when its :func:`relative_darkness` exceeds ``config.threshold``; a connected
     group of such pixels (8-connectivity) is kept when it has at least ``config.min_area`` pixels and
     one of them exceeds ``config.strong_threshold`` (hysteresis), which drops paper grain and noise
-    without breaking a faint stroke's ends off. Lines are not thinned: each stays the band of pixels it
-    covers, and the boundary search takes the band's centre. These pixels are the edge set E of Eq. 3.
+    without breaking a faint stroke's ends off. On grainy paper both thresholds are raised to
+    ``config.noise_factor`` times the median darkness (measured on every 4th row and column). Lines are
+    not thinned: each stays the band of pixels it covers, and the boundary search takes the band's
+    centre. These pixels are the edge set E of Eq. 3.
 
     Parameters
     ----------
@@ -136,12 +143,14 @@ def extract_edges(image, *, config: EdgeConfig = EdgeConfig()) -> np.ndarray:
     mask : (H, W) bool, True on line pixels
     """
     darkness = relative_darkness(image, config=config)
-    candidate = darkness > round(255 * config.threshold)
+    low = max(255 * config.threshold, config.noise_factor * float(np.median(darkness[::4, ::4])))
+    high = low * config.strong_threshold / config.threshold
+    candidate = darkness > low
     count, labels = cv2.connectedComponents(candidate.view(np.uint8), connectivity=8, ltype=cv2.CV_32S)
     # work on the candidate pixels only (a few percent of a drawing): cheaper than per-image statistics
     candidate_labels = labels[candidate]
     keep = np.zeros(count, dtype=bool)
-    keep[labels[darkness > round(255 * config.strong_threshold)]] = True
+    keep[labels[darkness > high]] = True
     keep &= np.bincount(candidate_labels, minlength=count) >= config.min_area
     keep[0] = False  # the background label
     mask = np.zeros(candidate.shape, dtype=bool)
@@ -196,7 +205,8 @@ class EdgeCache:
 
     def _fingerprint(self, image: np.ndarray) -> tuple:
         rows = image[::_FINGERPRINT_ROW_STEP]
-        return (image.shape, image.dtype.str, image.strides, image.__array_interface__["data"][0], _digest(rows))
+        address = image.__array_interface__["data"][0]
+        return (image.shape, image.dtype.str, image.strides, address, _digest(rows))
 
     def digest(self, image) -> bytes:
         """The content hash that keys ``image``'s masks (remembered for this array object)."""

@@ -9,7 +9,7 @@ from .cameras import Camera
 
 
 def silhouette_mask(vertices, faces, camera: Camera, shape) -> np.ndarray:
-    """Pixels covered by a triangle mesh seen by ``camera``: those whose centre lies inside a projected triangle.
+    """Pixels covered by a triangle mesh seen by ``camera``: those whose centre is in a projected triangle.
 
     Centre sampling (:func:`triangle_fragments`) is unbiased: a shape's mask has its area to within the
     pixels along its boundary, which matters for the IoU of thin parts.
@@ -86,7 +86,8 @@ def triangle_fragments(points, triangles, shape, *, budget: int = 1 << 22):
         raise ValueError(f"triangles must have shape (m, 3), got {triangles.shape}")
     height, width = int(shape[0]), int(shape[1])
     tri = points[triangles]  # (m, 3, 2)
-    area2 = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])  # twice the signed area
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    area2 = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]  # twice the signed area
     valid = np.isfinite(area2) & (area2 != 0)
     lo_xy = tri.min(axis=1)
     hi_xy = tri.max(axis=1)
@@ -114,7 +115,9 @@ def triangle_fragments(points, triangles, shape, *, budget: int = 1 << 22):
     e0 = sign * (direction[..., 1] * base[..., 0] - direction[..., 0] * base[..., 1])
     keep_on_edge = (ey < 0) | ((ey == 0) & (ex > 0))
     inverse_area = np.divide(1.0, np.abs(area2), out=np.zeros_like(area2), where=valid)
-    coefficients = [(ex[:, k].copy(), ey[:, k].copy(), e0[:, k].copy(), keep_on_edge[:, k].copy()) for k in range(3)]
+    coefficients = [
+        (ex[:, k].copy(), ey[:, k].copy(), e0[:, k].copy(), keep_on_edge[:, k].copy()) for k in range(3)
+    ]
 
     candidates = np.flatnonzero(count)
     cumulative = np.cumsum(count[candidates])
@@ -136,5 +139,7 @@ def triangle_fragments(points, triangles, shape, *, budget: int = 1 << 22):
             inside &= (e > 0) | ((e == 0) & on_edge[face])
         face, col, row = face[inside], col[inside], row[inside]
         px, py = col + 0.5, row + 0.5
-        weights = np.column_stack([cx[face] * px + cy[face] * py + c0[face] for cx, cy, c0, _ in coefficients])
+        weights = np.column_stack(
+            [cx[face] * px + cy[face] * py + c0[face] for cx, cy, c0, _ in coefficients]
+        )
         yield face, row * width + col, weights * inverse_area[face, None]

@@ -65,21 +65,16 @@ def drawing_box(mask) -> tuple[int, int, int, int] | None:
         raise ValueError(f"mask must have shape (H, W), got {mask.shape}")
     if not mask.any():
         return None
-    size = 2 * JOIN_RADIUS + 1
-    joined = cv2.dilate(mask.view(np.uint8), cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (size, size)))
-    _, labels = cv2.connectedComponents(joined, connectivity=8, ltype=cv2.CV_32S)
-    ys, xs = np.nonzero(mask)
-    own = labels[ys, xs]
-    count = own.max() + 1
-    # bounds of each structure's own edge pixels (the dilation would widen them by JOIN_RADIUS)
-    left, right = np.full(count, mask.shape[1]), np.full(count, -1)
-    top, bottom = np.full(count, mask.shape[0]), np.full(count, -1)
-    np.minimum.at(left, own, xs)
-    np.maximum.at(right, own, xs)
-    np.minimum.at(top, own, ys)
-    np.maximum.at(bottom, own, ys)
-    present = right >= 0
-    height = np.where(present, bottom - top + 1, 0)
+    r = JOIN_RADIUS
+    padded = cv2.copyMakeBorder(mask.view(np.uint8), r, r, r, r, cv2.BORDER_CONSTANT, value=0)
+    joined = cv2.dilate(padded, cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * r + 1, 2 * r + 1)))
+    _, _, stats, _ = cv2.connectedComponentsWithStats(joined, connectivity=8, ltype=cv2.CV_32S)
+    # the disk widens each structure's bounds by exactly r on every side, and the padding by r
+    left = stats[1:, cv2.CC_STAT_LEFT]
+    top = stats[1:, cv2.CC_STAT_TOP]
+    right = left + stats[1:, cv2.CC_STAT_WIDTH] - 1 - 2 * r
+    bottom = top + stats[1:, cv2.CC_STAT_HEIGHT] - 1 - 2 * r
+    height = bottom - top + 1
     main = int(np.argmax(height))
     margin = NEAR_FRACTION * height[main]
     near = (
@@ -88,7 +83,7 @@ def drawing_box(mask) -> tuple[int, int, int, int] | None:
         & (top <= bottom[main] + margin)
         & (bottom >= top[main] - margin)
     )
-    keep = present & ((height >= TALL_FRACTION * height[main]) | near)
+    keep = (height >= TALL_FRACTION * height[main]) | near
     return (int(left[keep].min()), int(top[keep].min()), int(right[keep].max()), int(bottom[keep].max()))
 
 

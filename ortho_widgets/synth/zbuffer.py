@@ -23,7 +23,7 @@ class DepthImage:
 
     Attributes
     ----------
-    depth : (H, W) float, distance toward the camera (``Camera.depth``; larger is nearer), ``-inf`` where empty
+    depth : (H, W) float, ``Camera.depth`` (larger is nearer), ``-inf`` where empty
     face : (H, W) int, the visible face at each pixel centre, ``-1`` where empty
     """
 

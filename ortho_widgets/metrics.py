@@ -1,0 +1,240 @@
+"""Compare a reconstruction with ground truth: silhouette IoU, volume IoU and Chamfer distance.
+
+A reconstruction is one mesh per part (``spec/document-v1.md``), and parts overlap where they join, so every
+metric takes a mesh or a sequence of meshes and measures their union.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import trimesh
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from .geometry.cameras import Camera
+from .geometry.raster import iou, silhouette_mask, triangle_fragments
+
+#: cells along the longest side of the common bounding box when ``volume_iou`` voxelises without a pitch
+VOXEL_RESOLUTION = 128
+
+_METHODS = ("auto", "boolean", "voxel")
+
+
+def _mesh_list(meshes, what: str) -> list[trimesh.Trimesh]:
+    """A mesh or a sequence of meshes -> a non-empty list of meshes with faces."""
+    items = list(meshes) if isinstance(meshes, Sequence) and not isinstance(meshes, str) else [meshes]
+    for item in items:
+        if not hasattr(item, "vertices") or not hasattr(item, "faces"):
+            raise TypeError(
+                f"{what} must be a trimesh.Trimesh or a sequence of them, got {type(item).__name__}"
+            )
+    items = [item for item in items if len(item.faces) > 0]
+    if not items:
+        raise ValueError(f"{what} has no faces")
+    return items
+
+
+def _soup(meshes: list) -> tuple[np.ndarray, np.ndarray]:
+    """Meshes -> (n, 3) float vertices and (m, 3) int faces of all of them together."""
+    vertices, faces, offset = [], [], 0
+    for mesh in meshes:
+        vertices.append(np.asarray(mesh.vertices, dtype=np.float64))
+        faces.append(np.asarray(mesh.faces, dtype=np.int64) + offset)
+        offset += len(mesh.vertices)
+    return np.concatenate(vertices), np.concatenate(faces)
+
+
+def _bounds(meshes: list) -> np.ndarray:
+    """(2, 3) float: the bounding box of the vertices the meshes' faces use."""
+    vertices, faces = _soup(meshes)
+    used = vertices[np.unique(faces)]
+    return np.stack((used.min(axis=0), used.max(axis=0)))
+
+
+def silhouette_iou(mesh, camera: Camera, target_mask) -> float:
+    """IoU of a mesh's silhouette in ``camera`` with a target mask.
+
+    Parameters
+    ----------
+    mesh : trimesh.Trimesh or a sequence of them (their union is compared)
+    camera : the view (``ortho_widgets.geometry.cameras.Camera``)
+    target_mask : (H, W) bool, e.g. ``draw_views(...).silhouettes["front"]``
+
+    Returns
+    -------
+    float in [0, 1]
+    """
+    target = np.asarray(target_mask, dtype=bool)
+    if target.ndim != 2:
+        raise ValueError(f"target_mask must have shape (H, W), got {target.shape}")
+    vertices, faces = _soup(_mesh_list(mesh, "mesh"))
+    return iou(silhouette_mask(vertices, faces, camera, target.shape), target)
+
+
+def volume_iou(
+    mesh_a, mesh_b, *, pitch: float | None = None, resolution: int = VOXEL_RESOLUTION, method: str = "auto"
+) -> float:
+    """Intersection over union of the volumes that two shapes enclose.
+
+    Parameters
+    ----------
+    mesh_a, mesh_b : trimesh.Trimesh or a sequence of them; a point is inside a shape when it is inside any
+        of its meshes or components (overlapping parts count once)
+    pitch : float, voxel edge length for the voxel method; by default the common bounding box's longest side
+        divided by ``resolution``
+    resolution : int, voxels along the longest side when ``pitch`` is not given
+    method : ``"boolean"`` (exact: a union and an intersection with the manifold3d engine; every connected
+        component must be a closed, outward-oriented volume), ``"voxel"`` (see :func:`inside_grid`), or
+        ``"auto"``: boolean when it applies, otherwise voxel
+
+    Returns
+    -------
+    float in [0, 1] (1.0 when both are empty)
+    """
+    if method not in _METHODS:
+        raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
+    a, b = _mesh_list(mesh_a, "mesh_a"), _mesh_list(mesh_b, "mesh_b")
+    if method in ("auto", "boolean"):
+        parts_a, parts_b = _volume_components(a), _volume_components(b)
+        usable = _boolean_engine() and parts_a is not None and parts_b is not None
+        if usable:
+            return _boolean_iou(parts_a, parts_b)
+        if method == "boolean":
+            if not _boolean_engine():
+                raise RuntimeError("method='boolean' needs the manifold3d package (pip install manifold3d)")
+            which = "mesh_a" if parts_a is None else "mesh_b"
+            raise ValueError(
+                f"method='boolean' needs closed volumes, but a component of {which} is not one; "
+                "use method='voxel'"
+            )
+    bounds = np.vstack((_bounds(a), _bounds(b)))
+    low, high = bounds.min(axis=0), bounds.max(axis=0)
+    if pitch is None:
+        if int(resolution) < 1:
+            raise ValueError(f"resolution must be a positive number of voxels, got {resolution}")
+        pitch = float(np.max(high - low)) / int(resolution)
+    pitch = float(pitch)
+    if not np.isfinite(pitch) or pitch <= 0:
+        raise ValueError(f"pitch must be a positive length, got {pitch}")
+    counts = np.maximum(np.ceil((high - low) / pitch).astype(np.int64), 1)
+    origin = (low + high) / 2.0 - counts * pitch / 2.0
+    inside_a = inside_grid(a, origin, pitch, counts)
+    inside_b = inside_grid(b, origin, pitch, counts)
+    union = np.count_nonzero(inside_a | inside_b)
+    return 1.0 if union == 0 else np.count_nonzero(inside_a & inside_b) / union
+
+
+def inside_grid(meshes, origin, pitch: float, counts) -> np.ndarray:
+    """Which cell centres of a regular grid lie inside a shape, by the winding number along +Z rays.
+
+    Every column of cell centres is a ray along +Z; each face it crosses adds -1 if the face looks along +Z
+    (the ray leaves) and +1 otherwise (it enters). A centre is inside when the running sum is positive, so
+    overlapping closed components count once. Each mesh is first turned outward if its signed volume is
+    negative. A ray through an edge shared by two faces meets one of them
+    (:func:`~ortho_widgets.geometry.raster.triangle_fragments`).
+
+    Parameters
+    ----------
+    meshes : trimesh.Trimesh or a sequence of them, closed and consistently oriented for a meaningful answer
+    origin : (3,) float, the corner of the grid (cell (0, 0, 0) has its centre at ``origin + pitch / 2``)
+    pitch : float, the cell edge length
+    counts : (3,) int, cells along X, Y and Z
+
+    Returns
+    -------
+    inside : (nx, ny, nz) bool
+    """
+    origin = np.asarray(origin, dtype=np.float64).reshape(3)
+    nx, ny, nz = (int(n) for n in np.asarray(counts).reshape(3))
+    vertices, faces = [], []
+    offset = 0
+    for mesh in _mesh_list(meshes, "meshes"):
+        f = np.asarray(mesh.faces, dtype=np.int64)
+        v = np.asarray(mesh.vertices, dtype=np.float64)
+        tetra = v[f]
+        signed = np.einsum("ij,ij->i", tetra[:, 0], np.cross(tetra[:, 1], tetra[:, 2])).sum()
+        faces.append((f[:, ::-1] if signed < 0 else f) + offset)
+        vertices.append(v)
+        offset += len(v)
+    vertices, faces = np.concatenate(vertices), np.concatenate(faces)
+    grid = (vertices - origin) / pitch  # cell centres at integer + 0.5
+    tri = grid[faces]
+    e1, e2 = tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]
+    facing_z = np.sign(e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0])  # the sign of each face normal's Z
+    toggles = np.zeros(ny * nx * (nz + 1), np.int32)
+    for face, column, weights in triangle_fragments(grid[:, :2], faces, (ny, nx)):
+        z = np.einsum("ij,ij->i", weights, tri[face, :, 2])
+        first_above = np.clip(np.floor(z - 0.5).astype(np.int64) + 1, 0, nz)
+        np.add.at(toggles, column * (nz + 1) + first_above, -facing_z[face].astype(np.int32))
+    winding = np.cumsum(toggles.reshape(ny, nx, nz + 1)[:, :, :nz], axis=2)
+    return (winding > 0).transpose(1, 0, 2)
+
+
+def _boolean_engine() -> bool:
+    """Whether trimesh has its manifold3d boolean engine."""
+    return "manifold" in trimesh.boolean.engines_available
+
+
+def _volume_components(meshes: list) -> list[trimesh.Trimesh] | None:
+    """The connected components of the meshes, or None if one of them is not a closed outward volume."""
+    parts = []
+    for mesh in meshes:
+        faces = np.asarray(mesh.faces, dtype=np.int64)
+        adjacency = np.asarray(mesh.face_adjacency, dtype=np.int64).reshape(-1, 2)
+        graph = coo_matrix(
+            (np.ones(len(adjacency)), (adjacency[:, 0], adjacency[:, 1])), shape=(len(faces), len(faces))
+        )
+        count, labels = connected_components(graph, directed=False)
+        for label in range(count):
+            part = trimesh.Trimesh(mesh.vertices, faces[labels == label], process=False)
+            part.remove_unreferenced_vertices()
+            if not part.is_volume:
+                return None
+            parts.append(part)
+    return parts
+
+
+def _boolean_iou(parts_a: list, parts_b: list) -> float:
+    """Exact volume IoU of the unions of two lists of closed volumes (manifold3d)."""
+    union_a = parts_a[0] if len(parts_a) == 1 else trimesh.boolean.union(parts_a, engine="manifold")
+    union_b = parts_b[0] if len(parts_b) == 1 else trimesh.boolean.union(parts_b, engine="manifold")
+    common = trimesh.boolean.intersection([union_a, union_b], engine="manifold")
+    shared = common.volume if len(common.faces) else 0.0
+    total = union_a.volume + union_b.volume - shared
+    return 1.0 if total <= 0 else float(np.clip(shared / total, 0.0, 1.0))
+
+
+def chamfer_distance(mesh_a, mesh_b, *, samples: int = 20000, seed: int = 0) -> float:
+    """Symmetric Chamfer distance between two surfaces, relative to ``mesh_b``'s size.
+
+    ``samples`` points are drawn uniformly (by area) on each surface; the result is the mean of the two
+    directed means of nearest-neighbour distances, divided by the diagonal of ``mesh_b``'s bounding box.
+
+    Parameters
+    ----------
+    mesh_a, mesh_b : trimesh.Trimesh or a sequence of them (their faces are pooled; faces hidden inside an
+        overlap are sampled too)
+    samples : int, points per surface
+    seed : int, seeds the sampling (the same seed for both, so identical surfaces give exactly 0)
+
+    Returns
+    -------
+    float >= 0
+    """
+    if int(samples) < 1:
+        raise ValueError(f"samples must be a positive number of points, got {samples}")
+    a = trimesh.util.concatenate(_mesh_list(mesh_a, "mesh_a"))
+    b_list = _mesh_list(mesh_b, "mesh_b")
+    b = trimesh.util.concatenate(b_list)
+    points_a, _ = trimesh.sample.sample_surface(a, int(samples), seed=seed)
+    points_b, _ = trimesh.sample.sample_surface(b, int(samples), seed=seed)
+    a_to_b = cKDTree(points_b).query(points_a)[0]
+    b_to_a = cKDTree(points_a).query(points_b)[0]
+    bounds = _bounds(b_list)
+    diagonal = float(np.linalg.norm(bounds[1] - bounds[0]))
+    if diagonal == 0:
+        raise ValueError("mesh_b has an empty bounding box: its size cannot normalise the distance")
+    return 0.5 * (a_to_b.mean() + b_to_a.mean()) / diagonal

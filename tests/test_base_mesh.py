@@ -1,0 +1,172 @@
+"""The paper's global step (Eq. 3 and generalized cylinders) against shapes whose truth is known."""
+
+import numpy as np
+import pytest
+import trimesh
+
+from ortho_widgets import Document, reconstruct
+from ortho_widgets.base_mesh.boundaries import EdgeField, march_to_edges, ray_polyline_hits
+from ortho_widgets.document import Part
+from ortho_widgets.geometry.raster import iou, mesh_silhouette
+from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, arc, cameras, document_for, elliptic_tube
+
+
+def straight_tube():
+    y = np.linspace(0.3, 1.9, 100)
+    return elliptic_tube(np.column_stack((np.zeros_like(y), y, np.zeros_like(y))), 0.35, 0.2)
+
+
+def curved_tube():
+    return elliptic_tube(arc(0.8, -0.6 * np.pi / 2, 0.6 * np.pi / 2, centre=(-0.35, 1.1)), 0.18, 0.28)
+
+
+def assert_matches_truth(result, truth, masks, *, min_iou=0.98, volume_tolerance=0.03):
+    mesh = result.parts["part"]
+    assert mesh.is_volume
+    pair = cameras()
+    for view in ("front", "side"):
+        assert iou(mesh_silhouette(mesh, pair[view], SIZE), masks[view]) >= min_iou, view
+    assert mesh.volume == pytest.approx(truth.volume, rel=volume_tolerance)
+
+
+def test_straight_tube_with_different_front_and_side_radii():
+    truth = straight_tube()
+    doc, masks = document_for(truth, [[0.0, 0.3, 0.0], [0.0, 1.1, 0.0], [0.0, 1.9, 0.0]])
+    result = reconstruct(doc)
+    assert result.warnings == []
+    assert_matches_truth(result, truth, masks)
+    # the sections are ellipses with the drawn half-widths: 0.35 across X, 0.2 across Z
+    radii = result.geometry["part"].radii[5:-5]
+    np.testing.assert_allclose(radii[:, :2], 0.35, rtol=0.02)
+    np.testing.assert_allclose(radii[:, 2:], 0.2, rtol=0.03)
+
+
+def test_curved_skeleton():
+    truth = curved_tube()
+    keys = arc(0.8, -0.6 * np.pi / 2, 0.6 * np.pi / 2, centre=(-0.35, 1.1), n=5)
+    doc, masks = document_for(truth, keys)
+    result = reconstruct(doc)
+    assert_matches_truth(result, truth, masks)
+
+
+def test_off_centre_skeleton_gives_an_asymmetric_section():
+    truth = straight_tube()
+    # a skeleton drawn 0.1 to the right of the tube's axis in the front view
+    doc, masks = document_for(truth, [[0.1, 0.3, 0.0], [0.1, 1.9, 0.0]])
+    result = reconstruct(doc)
+    a_plus, a_minus = result.geometry["part"].radii[20, :2]
+    assert a_plus == pytest.approx(0.25, rel=0.03) and a_minus == pytest.approx(0.45, rel=0.03)
+    assert_matches_truth(result, truth, masks)
+
+
+def test_horizontal_part_seen_end_on_in_the_side_view():
+    # a tube along X: the side view sees its section, not its length
+    x = np.linspace(-0.8, 0.8, 100)
+    truth = elliptic_tube(np.column_stack((x, np.full_like(x, 1.0), np.zeros_like(x))), 0.2, 0.3)
+    doc, masks = document_for(truth, [[-0.8, 1.0, 0.0], [0.8, 1.0, 0.0]])
+    result = reconstruct(doc)
+    radii = result.geometry["part"].radii[5:-5]
+    np.testing.assert_allclose(radii, np.array([[0.2, 0.2, 0.3, 0.3]]).repeat(len(radii), 0), rtol=0.05)
+    assert_matches_truth(result, truth, masks, min_iou=0.97)
+
+
+def test_every_part_is_closed_and_outward():
+    truth = curved_tube()
+    doc, _ = document_for(truth, arc(0.8, -0.9, 0.9, centre=(-0.35, 1.1), n=4))
+    result = reconstruct(doc, samples=12, ring=7)
+    mesh = result.parts["part"]
+    assert mesh.is_volume and mesh.volume > 0
+    assert len(mesh.vertices) == 12 * 7 + 2
+    # the combined mesh holds every part
+    assert len(result.mesh.faces) == len(mesh.faces)
+
+
+def blank_document(keys_front, keys_side):
+    white = np.full(SIZE + (3,), 255, np.uint8)
+    doc = Document.from_images(white, white, origin=ORIGIN, pixels_per_unit=PIXELS_PER_UNIT)
+    doc.parts.append(Part("ghost", {"front": keys_front, "side": keys_side}))
+    return doc
+
+
+def test_no_edge_within_reach_falls_back_with_a_warning_naming_the_part():
+    doc = blank_document([[256.0, 400.0], [256.0, 200.0]], [[256.0, 400.0], [256.0, 200.0]])
+    result = reconstruct(doc)
+    assert result.parts["ghost"].is_volume
+    assert any("'ghost'" in w and "no boundary" in w for w in result.warnings)
+
+
+def test_skeleton_off_the_image_does_not_crash():
+    doc = blank_document([[-300.0, 400.0], [-300.0, 200.0]], [[900.0, 400.0], [900.0, 200.0]])
+    result = reconstruct(doc)
+    assert result.parts["ghost"].is_volume
+    assert any("'ghost'" in w for w in result.warnings)
+
+
+def test_coincident_key_points_fall_back_to_a_small_part():
+    truth = straight_tube()
+    doc, _ = document_for(truth, [[0.0, 1.1, 0.0], [0.0, 1.1, 0.0]])
+    result = reconstruct(doc)
+    mesh = result.parts["part"]
+    assert mesh.is_volume
+    assert any("'part'" in w and "coincide" in w for w in result.warnings)
+    # sized from the drawing: as wide as the tube
+    assert mesh.extents[0] == pytest.approx(0.7, rel=0.05)
+
+
+def test_one_part_of_many_is_reconstructed_alone():
+    truth = straight_tube()
+    doc, _ = document_for(truth, [[0.0, 0.3, 0.0], [0.0, 1.9, 0.0]])
+    doc.parts.append(Part("twin", {"front": doc.parts[0].alignment["front"] + [2, 0],
+                                   "side": doc.parts[0].alignment["side"]}))
+    both = reconstruct(doc)
+    alone = reconstruct(doc, parts=["twin"])
+    assert list(both.parts) == ["part", "twin"] and list(alone.parts) == ["twin"]
+    np.testing.assert_allclose(alone.parts["twin"].vertices, both.parts["twin"].vertices)
+
+
+def test_resolution_is_a_keyword_and_is_checked():
+    truth = straight_tube()
+    doc, _ = document_for(truth, [[0.0, 0.3, 0.0], [0.0, 1.9, 0.0]])
+    assert len(reconstruct(doc, samples=10, ring=8).parts["part"].vertices) == 82
+    with pytest.raises(ValueError, match="samples"):
+        reconstruct(doc, samples=1)
+
+
+def test_march_finds_the_centre_of_the_line_it_crosses():
+    mask = np.zeros((100, 100), bool)
+    mask[:, 60:63] = True  # a 3-pixel line whose centre is at x = 61.5
+    field = EdgeField.from_mask(mask)
+    distance = march_to_edges(field, [[10.0, 50.5], [10.0, 20.5], [70.0, 50.5]], [[1, 0], [1, 0], [1, 0]], 200)
+    np.testing.assert_allclose(distance[:2], 51.5, atol=0.5)
+    assert np.isnan(distance[2])  # nothing to the right of the line
+
+
+def test_march_never_jumps_over_a_thin_diagonal_line():
+    mask = np.eye(200, dtype=bool) | np.eye(200, k=1, dtype=bool)
+    field = EdgeField.from_mask(mask)
+    rng = np.random.default_rng(0)
+    angles = rng.uniform(0, 2 * np.pi, 500)
+    origins = np.column_stack((np.full(500, 150.0), np.full(500, 50.0)))  # below-right of the diagonal
+    directions = np.column_stack((np.cos(angles), np.sin(angles)))
+    distance = march_to_edges(field, origins, directions, 400)
+    # where each ray meets the line x - y = 0.5 (the band's middle), if it does inside the image
+    along = (origins[:, 0] - origins[:, 1] - 0.5) / (directions[:, 1] - directions[:, 0])
+    meet = origins + along[:, None] * directions
+    reaches = (along > 0) & np.all((meet >= 1) & (meet <= 199), axis=1)
+    assert reaches.sum() > 100
+    assert not np.isnan(distance[reaches]).any()
+    np.testing.assert_allclose(distance[reaches], along[reaches], atol=2.5)
+
+
+def test_ray_polyline_hits():
+    polyline = np.array([[5.0, -5.0], [5.0, 5.0], [10.0, 5.0]])
+    d = ray_polyline_hits([[0.0, 0.0], [0.0, 0.0], [0.0, 7.0]], [[1.0, 0.0], [-1.0, 0.0], [1.0, 0.0]], polyline)
+    assert d[0] == pytest.approx(5.0) and np.isnan(d[1]) and np.isnan(d[2])
+
+
+def test_result_meshes_are_plain_trimesh():
+    truth = straight_tube()
+    doc, _ = document_for(truth, [[0.0, 0.3, 0.0], [0.0, 1.9, 0.0]])
+    result = reconstruct(doc)
+    assert isinstance(result.parts["part"], trimesh.Trimesh)
+    assert set(result.timings) >= {"skeletons", "boundaries", "mesh", "total"}
