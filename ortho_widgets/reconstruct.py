@@ -224,6 +224,7 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
     e2 = cross(skeletons.tangents, e1)
     offsets = ring_offsets(skeletons.normals, skeletons.binormals, e1, e2, radii, resolution.ring)
     faces = tube_faces(resolution.samples, resolution.ring)
+    points = {view: boundaries[view].points() for view in VIEW_NAMES}
     meshes, geometry = {}, {}
     for index, name in enumerate(skeletons.names):
         vertices = tube_vertices(skeletons.positions[index], offsets[index])
@@ -235,7 +236,7 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
             skeletons.binormals[index],
             radii[index],
             np.stack((e1[index], e2[index]), axis=1),
-            {view: boundaries[view].points()[index] for view in VIEW_NAMES},
+            {view: points[view][index] for view in VIEW_NAMES},
             {view: boundaries[view].source[index] for view in VIEW_NAMES},
         )
     return meshes, geometry

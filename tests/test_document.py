@@ -72,6 +72,7 @@ def test_spec_example_loads_with_its_content():
     assert doc.views["side"].flip is False and doc.views["front"].pixels_per_unit == 220.0
     assert doc.to_dict() == spec_example()
     assert "flip" not in doc.to_dict()["views"]["front"]
+    assert Document.from_dict({**spec_example(), "version": 1.0}) == doc
 
 
 def test_key_points_average_y_and_take_z_from_the_side():
@@ -290,6 +291,11 @@ def _three_parts(data):
         (_set("format", ...), "format: missing"),
         (_set("version", 2), "version: 2 is newer than this ortho-widgets supports (1); upgrade the package"),
         (_set("version", "1"), 'version: expected an integer, got "1"'),
+        (_set("version", 1.5), "version: expected an integer, got 1.5"),
+        (
+            _set("version", 2.0),
+            "version: 2 is newer than this ortho-widgets supports (1); upgrade the package",
+        ),
         (_set("version", 0), "version: 0 is not a version of the format (versions start at 1)"),
         (_set("views", ...), "views: missing"),
         (_set("views", []), 'views: expected an object with "front" and "side", got []'),

@@ -237,6 +237,18 @@ def test_document_dict_follows_the_spec(tmp_path):
     assert np.array_equal(on_disk, drawings.side)
 
 
+def test_to_document_loads_through_the_document_module(tmp_path):
+    document_module = pytest.importorskip("ortho_widgets.document")
+    drawings = draw_views(trimesh.creation.icosphere(subdivisions=3, radius=0.4), size=SIZE, flip=True)
+    paths = {name: view["image"] for name, view in drawings.save_images(tmp_path)["views"].items()}
+    for document in (drawings.to_document(), drawings.to_document(image_paths=paths, base_dir=tmp_path)):
+        assert isinstance(document, document_module.Document)
+        assert document.cameras == drawings.cameras
+        assert document.parts == []
+        for name in ("front", "side"):
+            assert np.array_equal(document.views[name].pixels, drawings.image(name))
+
+
 def test_draw_views_rejects_bad_arguments():
     sphere = trimesh.creation.icosphere(subdivisions=1)
     with pytest.raises(ValueError, match="style"):

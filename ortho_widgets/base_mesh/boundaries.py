@@ -36,6 +36,8 @@ class EdgeField:
             raise ValueError(f"an edge mask must be (H, W), got shape {mask.shape}")
         free = np.where(mask, 0, 255).astype(np.uint8)
         distance = cv2.distanceTransform(free, cv2.DIST_C, 3)
+        # an image with no line at all: OpenCV reports FLT_MAX; any ray leaves the image sooner
+        np.minimum(distance, float(sum(mask.shape)), out=distance)
         return cls(mask, distance)
 
     @property
@@ -49,6 +51,8 @@ _NEAR = 1.5
 _MIN_STEP = 0.75
 #: the widest ink line whose centre is taken (pixels); a wider dark run is a filled area, its start is taken
 _MAX_LINE = 12.0
+#: points probed one pixel apart in each pass of the march
+_LOOKAHEAD = 8
 #: fine-search spacing (pixels)
 _FINE = 0.5
 
@@ -90,14 +94,22 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0) -> n
     active = np.flatnonzero(~on_line & (travelled <= reach))
     # compacted copies of the unfinished rays, so each pass touches only them
     o, d, r, along = origins[active], directions[active], reach[active], travelled[active]
+    ahead = np.arange(_LOOKAHEAD, dtype=np.float64)
     while active.size:
-        clearance, inside = _lookup(field.distance, o + along[:, None] * d)
-        arrived = inside & (clearance <= _NEAR)
-        near[active[arrived]] = along[arrived]
-        along = along + np.maximum(clearance - (_NEAR - 0.5), _MIN_STEP)
-        keep = inside & ~arrived & (along <= r)
-        if not keep.all():
-            active, o, d, r, along = active[keep], o[keep], d[keep], r[keep], along[keep]
+        # each pass probes a few points one pixel apart (a ray grazing a line still moves fast),
+        # then jumps by the clearance at the last one (sphere tracing: never over a line)
+        positions = along[:, None] + ahead[None, :]
+        clearance, inside = _lookup(field.distance, o[:, None] + positions[..., None] * d[:, None])
+        near_line = inside & (clearance <= _NEAR) & (positions <= r[:, None])
+        stop = near_line | ~inside | (positions > r[:, None])
+        stopped = stop.any(axis=1)
+        first = np.argmax(stop, axis=1)
+        rows = np.arange(len(active))
+        arrived = stopped & near_line[rows, first]
+        near[active[arrived]] = positions[rows[arrived], first[arrived]]
+        along = positions[:, -1] + np.maximum(clearance[:, -1] - (_NEAR - 0.5), _MIN_STEP)
+        keep = ~stopped
+        active, o, d, r, along = active[keep], o[keep], d[keep], r[keep], along[keep]
     return _line_centres(field, origins, directions, near)
 
 

@@ -1,6 +1,6 @@
 """The ortho-widgets document: one JSON file with the two drawings and every annotation (format version 1).
 
-The format is specified in ``/work/shared/spec/document-v1.md``; :func:`schema` returns its JSON Schema.
+The format is specified in ``document-v1.md``; :func:`schema` returns its JSON Schema.
 """
 
 from __future__ import annotations

@@ -179,7 +179,7 @@ class Part:
                 found.append(f"{path}.{key}: expected a list, got {show(items)}")
                 continue
             for i, item in enumerate(items):
-                if type(item) is not kind:
+                if not isinstance(item, kind):
                     found.append(f"{path}.{key}[{i}]: expected a {kind.__name__}, got {type(item).__name__}")
                 else:
                     found += item.problems(f"{path}.{key}[{i}]", strict=strict)

@@ -1,6 +1,6 @@
 """The document: two views and the parts annotated on them; loading, validating and atomic saving.
 
-The format is ``/work/shared/spec/document-v1.md`` (``docs/notes/document.md`` lists the choices made here).
+The format is the spec ``document-v1.md``; ``docs/notes/document.md`` lists the choices made here.
 """
 
 from __future__ import annotations
@@ -208,6 +208,7 @@ class Document:
         """
         problems = []
         views_ok = isinstance(self.views, dict)
+        cameras_ok = views_ok and all(isinstance(self.views.get(name), ViewSpec) for name in VIEWS)
         if not views_ok:
             problems.append(f"views: expected a dict of ViewSpec, got {show(self.views)}")
         for name in VIEWS:
@@ -215,12 +216,10 @@ class Document:
             if views_ok and view is None:
                 problems.append(f"views.{name}: missing")
             elif isinstance(view, ViewSpec):
-                problems += view.problems(
-                    f"views.{name}",
-                    side=name == "side",
-                    allow_outside=allow_outside,
-                    strict=strict,
-                    check_images=check_images,
+                geometry = view.camera_problems(f"views.{name}", side=name == "side")
+                cameras_ok = cameras_ok and not geometry
+                problems += geometry + view.problems(
+                    f"views.{name}", allow_outside=allow_outside, strict=strict, check_images=check_images
                 )
             elif views_ok:
                 problems.append(f"views.{name}: expected a ViewSpec, got {type(view).__name__}")
@@ -230,7 +229,6 @@ class Document:
                 for name in self.views
                 if name not in VIEWS
             ]
-        cameras_ok = not problems
         if not isinstance(self.parts, list):
             problems.append(f"parts: expected a list, got {show(self.parts)}")
         else:
@@ -338,14 +336,17 @@ def _parse_document(data, base_dir, problems: list[str]) -> Document | None:
         )
     if "version" not in data:
         problems.append("version: missing")
-    elif not isinstance(version, int) or isinstance(version, bool):
+    elif isinstance(version, bool) or not (
+        isinstance(version, int) or (isinstance(version, float) and version.is_integer())
+    ):
         problems.append(f"version: expected an integer, got {show(version)}")
     elif version > VERSION:
         problems.append(
-            f"version: {version} is newer than this ortho-widgets supports ({VERSION}); upgrade the package"
+            f"version: {show(version)} is newer than this ortho-widgets supports ({VERSION}); "
+            "upgrade the package"
         )
     elif version < 1:
-        problems.append(f"version: {version} is not a version of the format (versions start at 1)")
+        problems.append(f"version: {show(version)} is not a version of the format (versions start at 1)")
     if problems:
         return None
     extra = {k: copy_json(v) for k, v in data.items() if k not in DOCUMENT_KEYS}

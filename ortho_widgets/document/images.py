@@ -98,22 +98,22 @@ def to_rgb(array, what: str, *, bgr: bool = False) -> np.ndarray:
         raise DocumentError(
             f"{what}: expected an (H, W), (H, W, 3) or (H, W, 4) image, got shape {image.shape}"
         )
-    image = _to_float255(image, what)
+    if image.dtype != np.uint8 or image.shape[-1] == 4:
+        image = _to_float255(image, what)
+        if image.shape[-1] == 4:
+            alpha = image[:, :, 3:] / 255.0
+            image = image[:, :, :3] * alpha + 255.0 * (1.0 - alpha)
+        image = np.clip(np.rint(image), 0, 255).astype(np.uint8)
     if image.ndim == 2:
         image = np.repeat(image[:, :, None], 3, axis=2)
-    if image.shape[2] == 4:
-        alpha = image[:, :, 3:] / 255.0
-        image = image[:, :, :3] * alpha + 255.0 * (1.0 - alpha)
-    if bgr:
-        image = image[:, :, ::-1]
-    rgb = np.ascontiguousarray(np.clip(np.rint(image), 0, 255).astype(np.uint8))
+    rgb = np.array(image[:, :, ::-1] if bgr else image, order="C")  # always a copy
     rgb.setflags(write=False)
     return rgb
 
 
 def _to_float255(image: np.ndarray, what: str) -> np.ndarray:
     if image.dtype == np.uint8:
-        return image.astype(np.float64) if image.ndim == 3 and image.shape[2] == 4 else image
+        return image.astype(np.float64)
     if image.dtype == np.bool_:
         return image.astype(np.float64) * 255.0
     if image.dtype == np.uint16:

@@ -116,12 +116,9 @@ class ViewSpec:
         return image
 
     # -- checks -------------------------------------------------------------------------------------
-    def problems(
-        self, path: str, *, side: bool, allow_outside: bool, strict: bool, check_images: bool
-    ) -> list[str]:
-        """Every problem of this view, each naming ``path.field`` (``side``: whether it is the side view)."""
+    def camera_problems(self, path: str, *, side: bool) -> list[str]:
+        """The problems of ``origin``, ``pixels_per_unit`` and ``flip`` (``side``: this is the side view)."""
         found = [
-            images.reference_problem(self.image, f"{path}.image", allow_outside=allow_outside),
             _origin_problem(self.origin, f"{path}.origin"),
             positive_problem(self.pixels_per_unit, f"{path}.pixels_per_unit"),
         ]
@@ -129,6 +126,11 @@ class ViewSpec:
             found.append(f"{path}.flip: expected true or false, got {show(self.flip)}")
         elif self.flip and not side:
             found.append(f"{path}.flip: only the side view can be flipped")
+        return [p for p in found if p is not None]
+
+    def problems(self, path: str, *, allow_outside: bool, strict: bool, check_images: bool) -> list[str]:
+        """The problems of ``image`` and ``extra``, each naming ``path.field``."""
+        found = [images.reference_problem(self.image, f"{path}.image", allow_outside=allow_outside)]
         if (
             check_images
             and found[0] is None
@@ -155,7 +157,10 @@ class ViewSpec:
         if isinstance(self.image, str) and isinstance(other.image, str):
             return self.image == other.image
         # an in-memory image equals any reference that decodes to the same pixels
-        return np.array_equal(self.pixels, other.pixels)
+        try:
+            return np.array_equal(self.pixels, other.pixels)
+        except DocumentError:
+            return False
 
     __hash__ = None
 

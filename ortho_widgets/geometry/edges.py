@@ -29,7 +29,8 @@ class EdgeConfig:
     the same for a pencil line in a shadow as in the light.
     """
 
-    #: (px) the widest stroke found whole; a wider dark area (a scribbled fill) keeps a rim about this wide
+    #: (px) the widest stroke found whole; a solid fill wider than this is no line (only its soft border
+    #: can show): raise it for drawings with solid silhouettes
     max_line_width: int = 15
     #: relative darkness (0..1) a pixel needs to belong to a line, on clean paper
     threshold: float = 0.06

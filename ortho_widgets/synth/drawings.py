@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import base64
-import importlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,7 +29,7 @@ class DrawingDefaults:
 DEFAULTS = DrawingDefaults()
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Drawings:
     """A front and a side drawing of one mesh and the cameras they were drawn with.
 
@@ -88,18 +87,16 @@ class Drawings:
             views[name] = view
         return {"format": "ortho-widgets", "version": 1, "views": views, "parts": []}
 
-    def to_document(self, *, image_paths: dict | None = None):
-        """:meth:`document_dict` loaded as an ``ortho_widgets.document.Document`` when that class exists.
+    def to_document(self, *, image_paths: dict | None = None, base_dir=None):
+        """:meth:`document_dict` as an ``ortho_widgets.document.Document`` (the dict if that is missing).
 
-        Until the document module provides ``Document.from_dict``, the plain dict is returned.
+        ``base_dir`` is the folder that relative ``image_paths`` are relative to.
         """
         try:
-            module = importlib.import_module("ortho_widgets.document")
+            from ..document import Document
         except ImportError:
-            module = None
-        document = self.document_dict(image_paths=image_paths)
-        from_dict = getattr(getattr(module, "Document", None), "from_dict", None)
-        return document if from_dict is None else from_dict(document)
+            return self.document_dict(image_paths=image_paths)
+        return Document.from_dict(self.document_dict(image_paths=image_paths), base_dir=base_dir)
 
     def save_images(self, folder) -> dict:
         """Write ``front.png`` and ``side.png`` into ``folder``; return the document dict that uses them."""
