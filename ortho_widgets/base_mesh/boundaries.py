@@ -81,8 +81,9 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0) -> n
     Returns
     -------
     distance : (r,) float, pixels from the origin to the line's centre; NaN where no line lies within
-        reach, where the ray leaves the image first, or where it starts on a line (a skeleton sample on a
-        drawn line, such as a flat end or a crossing line, says nothing about the part's width there)
+        reach or where the ray leaves the image first. A ray that starts on ink reaches the end of that
+        ink if it is wider than a line (a filled area); on a thin line (a flat end seen edge-on, a crossing
+        line) it gives NaN: such a skeleton sample says nothing about the part's width there
     """
     origins = np.asarray(origins, dtype=np.float64)
     directions = np.asarray(directions, dtype=np.float64)
@@ -110,7 +111,30 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0) -> n
         along = positions[:, -1] + np.maximum(clearance[:, -1] - (_NEAR - 0.5), _MIN_STEP)
         keep = ~stopped
         active, o, d, r, along = active[keep], o[keep], d[keep], r[keep], along[keep]
-    return _line_centres(field, origins, directions, near)
+    result = _line_centres(field, origins, directions, near)
+    inked = np.flatnonzero(on_line & (travelled <= reach))
+    if inked.size:
+        result[inked] = _filled_runs(field, origins[inked], directions[inked], travelled[inked], reach[inked])
+    return result
+
+
+def _filled_runs(field: EdgeField, origins, directions, start, reach) -> np.ndarray:
+    """For rays that start on ink: the end of the ink run if it is wider than a line, else NaN.
+
+    A skeleton sample inside a filled (scribbled, inked) area reaches the area's outline; one on a thin
+    line (a flat end seen edge-on, a crossing line) learns nothing there and is interpolated.
+    """
+    run_end = np.asarray(start, dtype=np.float64).copy()
+    steps = _FINE * np.arange(1, 129)
+    active = np.arange(len(origins))
+    while active.size:  # 64 pixels of every unfinished ray per pass
+        along = run_end[active, None] + steps[None, :]
+        inked, inside = _lookup(field.mask, origins[active, None] + along[..., None] * directions[active, None])
+        left = ~(inked & inside & (along <= reach[active, None]))
+        ended = left.any(axis=1)
+        run_end[active] = np.where(ended, along[np.arange(len(active)), np.argmax(left, axis=1)], along[:, -1])
+        active = active[~ended]
+    return np.where(run_end - start > _MAX_LINE, run_end, np.nan)
 
 
 def _line_centres(field: EdgeField, origins, directions, near) -> np.ndarray:
