@@ -46,16 +46,43 @@ def main() -> None:
     edges_pencil = median_ms(lambda: extract_edges(pencil), repeat=30)
 
     rows = [
-        ("full reconstruction, base mesh", f"{n_parts} parts", base, f"< {TARGETS['base_ms']:.0f} ms and "
-         f"<= {TARGETS['base_vs_sweep']:.0f}x sweep_polygon ({base / sweep:.2f}x)",
-         base < TARGETS["base_ms"] and base <= TARGETS["base_vs_sweep"] * sweep),
-        ("full reconstruction, with refinement", f"{n_parts} parts", refined,
-         f"<= {TARGETS['refine_vs_base']:.0f}x base ({refined / base:.2f}x)", refined <= TARGETS["refine_vs_base"] * base),
+        (
+            "full reconstruction, base mesh",
+            f"{n_parts} parts",
+            base,
+            f"< {TARGETS['base_ms']:.0f} ms and "
+            f"<= {TARGETS['base_vs_sweep']:.0f}x sweep_polygon ({base / sweep:.2f}x)",
+            base < TARGETS["base_ms"] and base <= TARGETS["base_vs_sweep"] * sweep,
+        ),
+        (
+            "full reconstruction, with refinement",
+            f"{n_parts} parts",
+            refined,
+            f"<= {TARGETS['refine_vs_base']:.0f}x base ({refined / base:.2f}x)",
+            refined <= TARGETS["refine_vs_base"] * base,
+        ),
         ("one part alone (torso)", "1 part", one, f"< {TARGETS['part_ms']:.0f} ms", one < TARGETS["part_ms"]),
-        ("trimesh.creation.sweep_polygon, same tubes", f"{n_parts} tubes", sweep, "(the peer: sweeping only)", True),
-        ("edge extraction, ink drawing", "1024 x 1024", edges, f"< {TARGETS['edges_ms']:.0f} ms", edges < TARGETS["edges_ms"]),
-        ("edge extraction, pencil drawing", "1024 x 1024", edges_pencil, f"< {TARGETS['edges_ms']:.0f} ms",
-         edges_pencil < TARGETS["edges_ms"]),
+        (
+            "trimesh.creation.sweep_polygon, same tubes",
+            f"{n_parts} tubes",
+            sweep,
+            "(the peer: sweeping only)",
+            True,
+        ),
+        (
+            "edge extraction, ink drawing",
+            "1024 x 1024",
+            edges,
+            f"< {TARGETS['edges_ms']:.0f} ms",
+            edges < TARGETS["edges_ms"],
+        ),
+        (
+            "edge extraction, pencil drawing",
+            "1024 x 1024",
+            edges_pencil,
+            f"< {TARGETS['edges_ms']:.0f} ms",
+            edges_pencil < TARGETS["edges_ms"],
+        ),
     ]
     lines = [
         "## The headless core",

@@ -24,11 +24,15 @@ def _parser() -> argparse.ArgumentParser:
     source = rec.add_mutually_exclusive_group(required=True)
     source.add_argument("document", nargs="?", help="the document (.json, format ortho-widgets v1)")
     source.add_argument("--sample", action="store_true", help="use the bundled sample character")
-    rec.add_argument("-o", "--output", required=True, help="mesh file to write; the format follows the extension")
+    rec.add_argument(
+        "-o", "--output", required=True, help="mesh file to write; the format follows the extension"
+    )
     rec.add_argument("--samples", type=int, default=None, help="cross-sections along each skeleton")
     rec.add_argument("--ring", type=int, default=None, help="vertices per cross-section")
     rec.add_argument("--no-refine", action="store_true", help="base mesh only (skip the local refinement)")
-    rec.add_argument("--allow-outside", action="store_true", help="allow image paths outside the document's folder")
+    rec.add_argument(
+        "--allow-outside", action="store_true", help="allow image paths outside the document's folder"
+    )
 
     val = commands.add_parser(
         "validate",

@@ -80,7 +80,9 @@ def document_for(mesh: trimesh.Trimesh, skeleton, size=SIZE):
 
     pair = cameras(size)
     images, masks = draw(mesh, pair, size)
-    doc = Document.from_images(images["front"], images["side"], origin=ORIGIN, pixels_per_unit=PIXELS_PER_UNIT)
+    doc = Document.from_images(
+        images["front"], images["side"], origin=ORIGIN, pixels_per_unit=PIXELS_PER_UNIT
+    )
     skeleton = np.asarray(skeleton, dtype=np.float64)
     doc.parts.append(
         Part("part", {"front": pair.front.project(skeleton), "side": pair.side.project(skeleton)})

@@ -3,7 +3,12 @@
 import numpy as np
 import pytest
 
-from ortho_widgets.geometry.curves import SkeletonCurve, perpendicular, remove_coincident, rotation_minimizing_frames
+from ortho_widgets.geometry.curves import (
+    SkeletonCurve,
+    perpendicular,
+    remove_coincident,
+    rotation_minimizing_frames,
+)
 
 
 def test_curve_passes_through_its_key_points():

@@ -119,22 +119,39 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0) -> n
 
 
 def _filled_runs(field: EdgeField, origins, directions, start, reach) -> np.ndarray:
-    """For rays that start on ink: the end of the ink run if it is wider than a line, else NaN.
+    """For rays that start on ink: the end of the ink if it is a filled area, else NaN.
 
-    A skeleton sample inside a filled (scribbled, inked) area reaches the area's outline; one on a thin
-    line (a flat end seen edge-on, a crossing line) learns nothing there and is interpolated.
+    A skeleton sample inside a filled (scribbled, inked) area reaches the area's outline. One on a thin
+    line (a flat end seen edge-on, a crossing line) learns nothing there and is interpolated: the ink
+    across the ray, on either side, is then no wider than a line.
     """
-    run_end = np.asarray(start, dtype=np.float64).copy()
+    start = np.asarray(start, dtype=np.float64)
+    across = np.column_stack((-directions[:, 1], directions[:, 0]))
+    offsets = _FINE * np.arange(1, int(_MAX_LINE / _FINE) + 1)
+    filled = np.ones(len(origins), bool)
+    for sign in (1.0, -1.0):
+        points = (
+            origins[:, None]
+            + start[:, None, None] * directions[:, None]
+            + sign * offsets[None, :, None] * across[:, None]
+        )
+        inked, inside = _lookup(field.mask, points)
+        filled &= (inked & inside).all(axis=1)
+    run_end = start.copy()
     steps = _FINE * np.arange(1, 129)
-    active = np.arange(len(origins))
+    active = np.flatnonzero(filled)
     while active.size:  # 64 pixels of every unfinished ray per pass
         along = run_end[active, None] + steps[None, :]
-        inked, inside = _lookup(field.mask, origins[active, None] + along[..., None] * directions[active, None])
+        inked, inside = _lookup(
+            field.mask, origins[active, None] + along[..., None] * directions[active, None]
+        )
         left = ~(inked & inside & (along <= reach[active, None]))
         ended = left.any(axis=1)
-        run_end[active] = np.where(ended, along[np.arange(len(active)), np.argmax(left, axis=1)], along[:, -1])
+        run_end[active] = np.where(
+            ended, along[np.arange(len(active)), np.argmax(left, axis=1)], along[:, -1]
+        )
         active = active[~ended]
-    return np.where(run_end - start > _MAX_LINE, run_end, np.nan)
+    return np.where(filled, run_end, np.nan)
 
 
 def _line_centres(field: EdgeField, origins, directions, near) -> np.ndarray:

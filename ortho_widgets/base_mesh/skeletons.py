@@ -67,7 +67,9 @@ def sample_skeletons(
                 f"part {part.name!r}: its key points coincide; built around a short vertical skeleton"
             )
         elif len(distinct) < len(points):
-            warnings.append(f"part {part.name!r}: {len(points) - len(distinct)} coincident key point(s) ignored")
+            warnings.append(
+                f"part {part.name!r}: {len(points) - len(distinct)} coincident key point(s) ignored"
+            )
         curve = SkeletonCurve(distinct)
         p, tangent = curve.evaluate(t)
         names.append(part.name)
@@ -83,6 +85,15 @@ def sample_skeletons(
     else:
         normals = binormals = np.zeros_like(positions)
     return Skeletons(
-        names, key_points, t, positions, tangents, normals, binormals, m_front, m_side,
-        np.array(lengths, dtype=np.float64), warnings,
+        names,
+        key_points,
+        t,
+        positions,
+        tangents,
+        normals,
+        binormals,
+        m_front,
+        m_side,
+        np.array(lengths, dtype=np.float64),
+        warnings,
     )

@@ -57,9 +57,7 @@ def hermite(points: np.ndarray, tangents: np.ndarray, knots: np.ndarray, u: np.n
     s2, s3 = s * s, s * s * s
     p0, p1 = points[segment], points[segment + 1]
     m0, m1 = tangents[segment] * h, tangents[segment + 1] * h
-    position = (
-        (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1
-    )
+    position = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1
     derivative = (
         (6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * m1
     ) / h
@@ -131,7 +129,17 @@ def rotation_minimizing_frames(tangents: np.ndarray, first_normal: np.ndarray):
     cos = np.sum(a * b, axis=-1)
     zero = np.zeros_like(cos)
     skew = np.stack(
-        (zero, -axis[..., 2], axis[..., 1], axis[..., 2], zero, -axis[..., 0], -axis[..., 1], axis[..., 0], zero),
+        (
+            zero,
+            -axis[..., 2],
+            axis[..., 1],
+            axis[..., 2],
+            zero,
+            -axis[..., 0],
+            -axis[..., 1],
+            axis[..., 0],
+            zero,
+        ),
         axis=-1,
     ).reshape(c, s - 1, 3, 3)
     # Rodrigues: R = I + K + K^2 / (1 + cos); antiparallel steps (cos ~ -1) do not occur on sampled curves
