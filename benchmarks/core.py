@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
+from report import machine, median_ms, write_section  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 from shapely.geometry import Polygon
 
 from ortho_widgets import reconstruct
@@ -16,7 +17,6 @@ from ortho_widgets.config import Resolution
 from ortho_widgets.data import sample_document, sample_truth
 from ortho_widgets.geometry.edges import extract_edges
 from ortho_widgets.synth import draw_views
-from report import machine, median_ms, write_section  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 TARGETS = {"base_ms": 15.0, "base_vs_sweep": 2.0, "part_ms": 2.0, "edges_ms": 20.0, "refine_vs_base": 3.0}
 

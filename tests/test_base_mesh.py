@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 import trimesh
+from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, arc, cameras, document_for, elliptic_tube
 
 from ortho_widgets import Document, reconstruct
 from ortho_widgets.base_mesh.boundaries import EdgeField, march_to_edges, ray_polyline_hits
 from ortho_widgets.document import Part
 from ortho_widgets.geometry.raster import iou, mesh_silhouette
-from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, arc, cameras, document_for, elliptic_tube
 
 
 def straight_tube():

@@ -1,0 +1,822 @@
+"""The reactive model: a document, its part meshes, the editing actions and their history, as traitlets.
+
+No view lives here and nothing imports ipywidgets: the widgets observe these traits and call these
+methods, and so can a notebook cell. Choices where the paper and the issue leave room (lock semantics,
+stroke ids, what a failure keeps, which parts an edit re-runs) are in ``docs/notes/model.md``.
+
+Every point is in pixels of its own view's image: x right, y down, origin at the top-left corner.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+import weakref
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from traitlets import Bool, Enum, Float, HasTraits, Instance, Int, List, TraitError, Unicode, validate
+
+from ..config import Resolution
+from ..document import Document, DocumentError, ViewSpec
+from ..geometry.cameras import VIEW_NAMES
+from ..reconstruct import concatenate, edge_field, reconstruct
+from . import edits
+from .edits import STROKE_LISTS
+from .history import History
+
+#: the active tool of the canvases (the paper's annotation modes, plus edit and eraser)
+TOOLS = ("alignment", "edge", "background", "addition", "erosion", "edit", "eraser")
+#: what :meth:`Model.add_stroke` adds: addition and erosion strokes, edge and background marks
+STROKE_KINDS = tuple(STROKE_LISTS)
+#: two footprints closer than this (pixels) count as overlapping when deciding which parts to re-run
+OVERLAP_MARGIN_PX = 2.0
+
+
+class Rejected(Exception):
+    """An action's input or result is invalid: the model keeps its state and sets ``Model.error``."""
+
+
+class _Same(Instance):
+    """An ``Instance`` trait that notifies whenever a different object is assigned.
+
+    Documents compare by content (decoded pixels included) and meshes not at all: identity is both
+    cheaper and what "changed" means for the model's immutable snapshots.
+    """
+
+    def set(self, obj, value) -> None:
+        new = self._validate(obj, value)
+        old = obj._trait_values.get(self.name, self.default_value)
+        obj._trait_values[self.name] = new
+        if old is not new:
+            obj._notify_trait(self.name, old, new)
+
+
+@dataclass(frozen=True)
+class StrokeRef:
+    """A stroke of the current document and its id, as :meth:`Model.strokes` lists them.
+
+    Attributes
+    ----------
+    id : stable id (kept by undo, redo and :meth:`Model.relocate`; not written into the file)
+    part : the part's name
+    kind : ``"addition"``, ``"erosion"``, ``"edge"`` or ``"background"``
+    view : ``"front"`` or ``"side"``
+    points : (n, 2) read-only float64 pixels of that view
+    width : the mark's width in pixels (None for addition and erosion strokes)
+    """
+
+    id: str
+    part: str
+    kind: str
+    view: str
+    points: np.ndarray
+    width: float | None
+
+
+class Model(HasTraits):
+    """A document and its 3D model, kept up to date as the document is edited.
+
+    Parameters
+    ----------
+    doc : :class:`~ortho_widgets.document.Document` (copied: the model owns its documents)
+    samples, ring : the meshes' resolution (cross-sections along a skeleton, vertices per section)
+    refine : run the local refinement (additions, erosions, marks, occlusion)
+    follow_overlaps : with ``refine``, when a part's skeleton changes also re-run the parts whose
+        footprint overlaps it in a view (their occlusion-aware boundaries may depend on it)
+
+    Every action applies and re-runs the touched parts synchronously, or is rejected with :attr:`error`
+    set and nothing changed; inside :meth:`hold` actions apply to :attr:`document` at once and the meshes
+    follow once, when the outermost ``hold`` ends. Raises :class:`DocumentError` for an invalid document;
+    a document whose reconstruction fails raises that failure (there is no earlier mesh to keep).
+    """
+
+    #: (Document) the current document; never edited in place: each change publishes a new object whose
+    #: unchanged parts, strokes and views are shared with the previous one (treat it as read-only)
+    document = _Same(Document, read_only=True)
+    #: (dict) part name -> closed ``trimesh.Trimesh``, in document order; an untouched part keeps its object
+    parts = _Same(dict, read_only=True)
+    #: (dict) part name -> :class:`~ortho_widgets.reconstruct.PartGeometry` (skeleton, radii, boundaries)
+    geometry = _Same(dict, read_only=True)
+    #: (trimesh.Trimesh) all parts in one mesh; reassigned once per settled change of :attr:`parts`
+    mesh = _Same(trimesh.Trimesh, read_only=True)
+    #: (str or None) the selected part's name
+    selection = Unicode(None, allow_none=True)
+    #: (str or None) the selected stroke's id (see :meth:`strokes`)
+    selected_stroke = Unicode(None, allow_none=True)
+    #: (str) the canvases' active tool, one of :data:`TOOLS`
+    tool = Enum(TOOLS, default_value="alignment")
+    #: (bool) the epipolar lock: dragged key points keep their row (see :meth:`move_point`)
+    lock = Bool(True)
+    #: (list of str) the reconstruction's warnings for the current document, each naming its part or view
+    warnings = List(Unicode(), read_only=True)
+    #: (str) why the last action was rejected; "" when it applied
+    error = Unicode("", read_only=True)
+    #: (float) milliseconds the last settled change took, from the call to the new meshes
+    last_update_ms = Float(0.0, read_only=True)
+    #: (int) increments once per settled change of the document (an action, a hold, an undo or a redo)
+    revision = Int(0, read_only=True)
+    #: (bool) there is a change to undo
+    can_undo = Bool(False, read_only=True)
+    #: (bool) there is a change to redo
+    can_redo = Bool(False, read_only=True)
+
+    def __init__(self, doc, *, samples: int = Resolution.samples, ring: int = Resolution.ring,
+                 refine: bool = True, follow_overlaps: bool = True) -> None:
+        if not isinstance(doc, Document):
+            raise TypeError(f"doc must be an ortho_widgets.document.Document, got {type(doc).__name__}")
+        problems = doc.validate(allow_outside=True)
+        if problems:
+            raise DocumentError(problems)
+        super().__init__()
+        Resolution(int(samples), int(ring))  # checks them
+        self._options = {"samples": int(samples), "ring": int(ring), "refine": bool(refine)}
+        self._follow = bool(refine) and bool(follow_overlaps)
+        self._history = History()
+        self._ids: dict[int, tuple[weakref.ref, str]] = {}
+        self._numbers = itertools.count()
+        self._holding = 0
+        self._footprints: dict[str, dict] = {}
+        self._part_warnings: dict[str, list] = {}
+        self._view_warnings: list[str] = []
+        own = doc.copy()
+        edits.freeze(own)
+        start = time.perf_counter()
+        result = reconstruct(own, **self._options)
+        self._settled = own
+        self._publish(own, result.parts, result.geometry, result.warnings, start, count=False)
+
+    # -- construction -------------------------------------------------------------------------------
+    @classmethod
+    def from_images(cls, front, side, *, origin=None, pixels_per_unit=None, flip: bool = False,
+                    **options) -> Model:
+        """A model with no parts, from two drawings (arrays or image paths).
+
+        ``origin`` and ``pixels_per_unit`` as :meth:`Document.from_images` (one value for both views or a
+        ``{"front": ..., "side": ...}`` mapping); ``flip`` for the side view; ``options`` go to :class:`Model`.
+        """
+        doc = Document.from_images(front, side, origin=origin, pixels_per_unit=pixels_per_unit)
+        doc.views["side"].flip = bool(flip)
+        return cls(doc, **options)
+
+    @classmethod
+    def sample(cls, **options) -> Model:
+        """The bundled sample character (:func:`ortho_widgets.data.sample_document`)."""
+        from ..data import sample_document
+
+        return cls(sample_document(), **options)
+
+    @classmethod
+    def load(cls, path, **options) -> Model:
+        """A model of the document file ``path`` (:meth:`Document.load`); ``options`` go to :class:`Model`."""
+        return cls(Document.load(path), **options)
+
+    def save(self, path) -> None:
+        """Write the document to ``path`` atomically (:meth:`Document.save`); the history is not saved."""
+        self.document.save(Path(path))
+
+    # -- reading ------------------------------------------------------------------------------------
+    @property
+    def history(self) -> History:
+        """The undo and redo stacks (their labels name the actions, for tooltips)."""
+        return self._history
+
+    def strokes(self, part: str | None = None) -> list[StrokeRef]:
+        """The addition, erosion and mark strokes of one part (or of every part), in document order."""
+        parts = self.document.parts if part is None else [self.document.part(part)]
+        found = []
+        for item in parts:
+            for key in ("additions", "erosions", "marks"):
+                for stroke in getattr(item, key):
+                    kind = stroke.kind if key == "marks" else key[:-1]
+                    found.append(StrokeRef(self._id_of(stroke, kind), item.name, kind, stroke.view,
+                                           stroke.points, stroke.width if key == "marks" else None))
+        return found
+
+    def stroke(self, stroke_id: str) -> StrokeRef:
+        """The stroke with id ``stroke_id``; ``KeyError`` naming the known ids if none has it."""
+        for ref in self.strokes():
+            if ref.id == stroke_id:
+                return ref
+        known = ", ".join(ref.id for ref in self.strokes()) or "none"
+        raise KeyError(f"stroke_id: no stroke {stroke_id!r} in the document; the strokes are {known}")
+
+    def unique_name(self, base: str = "part") -> str:
+        """``base``, or ``base_2``, ``base_3``...: the first name no part has."""
+        return edits.unique_name(base, self.document.part_names)
+
+    # -- parts --------------------------------------------------------------------------------------
+    def add_part(self, name: str | None, front=None, side=None) -> str | None:
+        """Add a part from its alignment key points in one view or both.
+
+        Parameters
+        ----------
+        name : a new part name (None: :meth:`unique_name`)
+        front, side : (n, 2) key points, n >= 2, inside their image. Given one view alone, the other view's
+            key points are generated as the paper does: on the same (epipolar) rows, at columns guessed from
+            that drawing (:func:`~ortho_widgets.model.edits.guess_columns`). Given both, they must
+            correspond by index and agree on rows within 1 pixel.
+
+        Returns the name and selects the part, or None when rejected (:attr:`error` says why).
+        """
+        name = self.unique_name() if name is None else name
+
+        def build(doc):
+            self._check_new_name(name, doc)
+            if front is None and side is None:
+                raise Rejected("give the key points of the front view, the side view or both")
+            given = {view: None if points is None else self._points(doc, view, points, view, minimum=2)
+                     for view, points in (("front", front), ("side", side))}
+            if given["front"] is not None and given["side"] is not None:
+                if len(given["front"]) != len(given["side"]):
+                    raise Rejected(f"side: {len(given['side'])} key points, front has {len(given['front'])}; "
+                                   "they correspond by index")
+            else:
+                view = "front" if given["front"] is not None else "side"
+                given[edits.other(view)] = self._generated(doc, view, given[view])
+            from ..document import Part
+
+            return edits.with_parts(doc, [*doc.parts, Part(name, given)])
+
+        return name if self._apply(f"add part {name!r}", build, select=name) else None
+
+    def set_alignment(self, name: str, view: str, points) -> bool:
+        """Replace the key points of part ``name`` in ``view``.
+
+        The other view follows: with as many key points it keeps its columns and takes the new rows (the
+        epipolar rows); with another count it is generated again as in :meth:`add_part`.
+        Returns True, or False when rejected.
+        """
+        self._check_view(view)
+
+        def build(doc):
+            part = doc.part(name)
+            new = self._points(doc, view, points, "points", minimum=2)
+            other = edits.other(view)
+            if len(new) == len(part.alignment[other]):
+                follow = np.array(part.alignment[other])
+                follow[:, 1] = doc.cameras.epipolar_row(view, new)
+                follow = self._points(doc, other, follow, f"the {other} key points on the new rows", minimum=2)
+            else:
+                follow = self._generated(doc, view, new)
+            return edits.replace_part(doc, name, edits.part_with(part, alignment={view: new, other: follow}))
+
+        return self._apply(f"set alignment of {name!r}", build)
+
+    def move_point(self, name: str, view: str, index: int, xy, lock: bool = True) -> bool:
+        """Move key point ``index`` of part ``name`` in ``view`` to the pixel ``xy``.
+
+        With ``lock`` (the epipolar lock) the point keeps its row: only x changes, in either view, so the
+        two views stay in correspondence and the 2D drag becomes the paper's 1D edit. Without it the point
+        goes to ``xy`` and the corresponding key point of the other view moves to the new epipolar row
+        (keeping its column), so the constraint still holds. ``index`` counts from 0 (negative from the end).
+        Returns True, or False when rejected.
+        """
+        self._check_view(view)
+
+        def build(doc):
+            part = doc.part(name)
+            here = part.alignment[view]
+            i = _index(index, len(here), "index")
+            target = self._points(doc, view, [xy], "xy", minimum=1)[0]
+            moved = np.array(here)
+            moved[i, 0] = target[0]
+            alignment = dict(part.alignment)
+            if not lock:
+                moved[i, 1] = target[1]
+                other = edits.other(view)
+                follow = np.array(part.alignment[other])
+                follow[i, 1] = doc.cameras.epipolar_row(view, moved[i:i + 1])[0]
+                alignment[other] = self._points(doc, other, follow, f"the {other} key point on the new row",
+                                                minimum=2)
+            alignment[view] = edits.frozen(moved)
+            return edits.replace_part(doc, name, edits.part_with(part, alignment=alignment))
+
+        return self._apply(f"move key point {index} of {name!r}", build)
+
+    def remove_part(self, name: str) -> bool:
+        """Remove part ``name`` and its strokes. Returns True (an unknown name raises ``KeyError``)."""
+
+        def build(doc):
+            doc.part(name)
+            return edits.with_parts(doc, [part for part in doc.parts if part.name != name])
+
+        return self._apply(f"remove part {name!r}", build)
+
+    def rename_part(self, old: str, new: str) -> str | None:
+        """Rename part ``old`` to ``new`` (a new, non-empty name); its strokes keep their ids.
+
+        Returns ``new`` (selected if ``old`` was), or None when rejected.
+        """
+
+        def build(doc):
+            part = doc.part(old)
+            self._check_new_name(new, doc)
+            return edits.replace_part(doc, old, edits.part_with(part, name=new))
+
+        select = new if self.selection == old else self.selection
+        return new if self._apply(f"rename {old!r} to {new!r}", build, select=select) else None
+
+    def mirror_part(self, name: str, new_name: str | None = None) -> str | None:
+        """Add the mirror image of part ``name`` across the symmetry plane X = 0.
+
+        Front points go to ``2 ox - x`` (``ox`` the front origin column), side points stay. The name is
+        ``new_name`` or :func:`~ortho_widgets.model.edits.mirror_name` (``arm_r`` -> ``arm_l``, else
+        ``name_mirror``). Returns the new name and selects it, or None when rejected.
+        """
+        chosen = new_name if new_name is not None else edits.mirror_name(name, self.document.part_names)
+
+        def build(doc):
+            part = doc.part(name)
+            self._check_new_name(chosen, doc)
+            mirror = edits.mirror_part(part, chosen, doc.views["front"].origin[0])
+            width = doc.views["front"].shape[1]
+            self._points(doc, "front", mirror.alignment["front"], "the mirrored front key points", minimum=2)
+            for key in ("additions", "erosions", "marks"):
+                for stroke in getattr(mirror, key):
+                    self._points(doc, stroke.view, stroke.points, f"the mirrored {key[:-1]} (image width {width})",
+                                 minimum=2)
+            return edits.with_parts(doc, [*doc.parts, mirror])
+
+        return chosen if self._apply(f"mirror {name!r}", build, select=chosen) else None
+
+    # -- strokes ------------------------------------------------------------------------------------
+    def add_stroke(self, name: str, kind: str, view: str, points, *, width: float | None = None) -> str | None:
+        """Add a stroke of ``kind`` (:data:`STROKE_KINDS`) to part ``name`` in ``view``.
+
+        ``points`` : (n, 2) pixels, n >= 2, inside the image; ``width`` : pixels, marks only (default 6).
+        Returns the stroke's id, or None when rejected.
+        """
+        if kind not in STROKE_LISTS:
+            raise ValueError(f"kind: expected one of {', '.join(STROKE_KINDS)}, got {kind!r}")
+        self._check_view(view)
+        if width is not None and STROKE_LISTS[kind] != "marks":
+            raise ValueError(f"width: only edge and background marks have a width, not {kind} strokes")
+        created = []
+
+        def build(doc):
+            part = doc.part(name)
+            stroke = edits.new_stroke(kind, view, self._points(doc, view, points, "points", minimum=2), width)
+            if width is not None and not (np.isfinite(stroke.width) and stroke.width > 0):
+                raise Rejected(f"width: must be a positive number of pixels, got {width!r}")
+            created.append(stroke)
+            key = STROKE_LISTS[kind]
+            return edits.replace_part(doc, name, edits.part_with(part, **{key: [*getattr(part, key), stroke]}))
+
+        if not self._apply(f"add {kind} stroke to {name!r}", build):
+            return None
+        return self._id_of(created[0], kind)
+
+    def remove_stroke(self, stroke_id: str) -> bool:
+        """Remove the stroke ``stroke_id`` (an unknown id raises ``KeyError``). Returns True."""
+
+        def build(doc):
+            part, key, position, _ = self._find(doc, stroke_id)
+            items = list(getattr(part, key))
+            del items[position]
+            return edits.replace_part(doc, part.name, edits.part_with(part, **{key: items}))
+
+        return self._apply(f"remove stroke {stroke_id}", build)
+
+    def move_stroke_point(self, stroke_id: str, index: int, xy) -> bool:
+        """Move vertex ``index`` of stroke ``stroke_id`` to the pixel ``xy`` (the edit tool). Returns True or False."""
+
+        def build(doc):
+            part, key, position, stroke = self._find(doc, stroke_id)
+            i = _index(index, len(stroke.points), "index")
+            moved = np.array(stroke.points)
+            moved[i] = self._points(doc, stroke.view, [xy], "xy", minimum=1)[0]
+            return self._with_stroke(doc, part, key, position, stroke_id,
+                                     edits.stroke_with(stroke, stroke.view, edits.frozen(moved)))
+
+        return self._apply(f"move a point of stroke {stroke_id}", build)
+
+    def relocate(self, stroke_id: str) -> bool:
+        """Move stroke ``stroke_id`` to the other view (front <-> side), keeping its id.
+
+        Rows are kept (epipolar rows); each point keeps its horizontal offset from the part's skeleton
+        (:func:`~ortho_widgets.model.edits.relocate_points`). Returns True, or False when rejected.
+        """
+
+        def build(doc):
+            part, key, position, stroke = self._find(doc, stroke_id)
+            other = edits.other(stroke.view)
+            points = edits.relocate_points(stroke.points, stroke.view, part, doc.cameras)
+            points = self._points(doc, other, points, f"the relocated stroke in the {other} view", minimum=2)
+            return self._with_stroke(doc, part, key, position, stroke_id, edits.stroke_with(stroke, other, points))
+
+        return self._apply(f"relocate stroke {stroke_id}", build)
+
+    # -- views --------------------------------------------------------------------------------------
+    def set_images(self, front=None, side=None) -> bool:
+        """Replace the drawing of one view or both (image arrays or file paths); calibrations stay.
+
+        Returns True, or False when rejected (an image that cannot be read).
+        """
+        if front is None and side is None:
+            raise ValueError("set_images: give a front image, a side image or both")
+
+        def build(doc):
+            views = dict(doc.views)
+            for view, image in (("front", front), ("side", side)):
+                if image is not None:
+                    views[view] = _new_view(image, doc.views[view], view)
+            return edits.with_views(doc, views)
+
+        return self._apply("set images", build)
+
+    def set_calibration(self, *, origin=None, pixels_per_unit=None, flip: bool | None = None) -> bool:
+        """Change where the drawings sit in the world (:class:`~ortho_widgets.document.ViewSpec`).
+
+        Parameters
+        ----------
+        origin : (x, y) pixel of the world origin for both views, or ``{"front": (x, y), "side": (x, y)}``
+        pixels_per_unit : float for both views, or a per-view mapping
+        flip : the side drawing faces the other way (h = +Z)
+
+        Points stay on their pixels, so key points must still agree on rows (the epipolar constraint)
+        under the new calibration. Returns True, or False when rejected.
+        """
+        if origin is None and pixels_per_unit is None and flip is None:
+            raise ValueError("set_calibration: give origin, pixels_per_unit or flip")
+
+        def build(doc):
+            views = {}
+            for view in VIEW_NAMES:
+                spec = edits.copy.copy(doc.views[view])
+                if origin is not None:
+                    spec.origin = _per_view(origin, view, "origin")
+                if pixels_per_unit is not None:
+                    spec.pixels_per_unit = _per_view(pixels_per_unit, view, "pixels_per_unit")
+                if flip is not None and view == "side":
+                    spec.flip = flip
+                spec.__post_init__()
+                views[view] = spec
+            return edits.with_views(doc, views)
+
+        return self._apply("set calibration", build)
+
+    def set_document(self, doc) -> bool:
+        """Replace the whole document (the studio's Load); undoable. Returns True, or False when rejected."""
+        if not isinstance(doc, Document):
+            raise TypeError(f"doc must be an ortho_widgets.document.Document, got {type(doc).__name__}")
+
+        def build(_):
+            own = doc.copy()
+            edits.freeze(own)
+            return own
+
+        return self._apply("set document", build)
+
+    # -- selection ----------------------------------------------------------------------------------
+    def select(self, name: str | None = None, stroke: str | None = None) -> None:
+        """Select part ``name`` (None: nothing), or stroke ``stroke`` and its part."""
+        if stroke is not None:
+            name = self.stroke(stroke).part
+        with self.hold_trait_notifications():
+            self.selection = name
+            self.selected_stroke = stroke
+
+    @validate("selection")
+    def _valid_selection(self, proposal):
+        name = proposal["value"]
+        if name is not None and name not in self.document.part_names:
+            known = ", ".join(map(repr, self.document.part_names)) or "none"
+            raise TraitError(f"selection: no part named {name!r}; the parts are {known}")
+        return name
+
+    @validate("selected_stroke")
+    def _valid_selected_stroke(self, proposal):
+        if proposal["value"] is not None:
+            self.stroke(proposal["value"])
+        return proposal["value"]
+
+    # -- history ------------------------------------------------------------------------------------
+    def undo(self) -> bool:
+        """Restore the document before the last settled change. Returns False when there is none."""
+        return self._travel(self._history.undo_target(), self._history.back, "undo")
+
+    def redo(self) -> bool:
+        """Restore the document the last undo left. Returns False when there is none."""
+        return self._travel(self._history.redo_target(), self._history.forward, "redo")
+
+    @contextmanager
+    def hold(self):
+        """Coalesce the actions inside into one update and one undo step (a drag, a burst of edits).
+
+        Inside, each action is checked and applied to :attr:`document` at once (the canvases can follow);
+        the meshes, :attr:`revision` and the history change once, when the outermost ``hold`` ends. If that
+        final reconstruction fails, the document returns to what it was before the hold and :attr:`error`
+        says why. Holds nest; undo and redo are not allowed inside one.
+        """
+        if not self._holding:
+            self._hold_start = self.document
+        self._holding += 1
+        try:
+            yield self
+        finally:
+            self._holding -= 1
+            if not self._holding and self.document is not self._hold_start:
+                self._settle(self.document, "edit", time.perf_counter(), record=True)
+
+    # -- internals: applying changes -----------------------------------------------------------------
+    def _apply(self, label: str, build, *, select=False) -> bool:
+        """Build the new document from the current one, check it, and settle it (or hold it)."""
+        start = time.perf_counter()
+        current = self.document
+        try:
+            new = build(current)
+            self._check(current, new)
+        except Rejected as problem:
+            self._reject(f"{label}: {problem}")
+            return False
+        if self._holding:
+            self._publish_document(new, select)
+            return True
+        return self._settle(new, label, start, record=True, select=select)
+
+    def _travel(self, target, step, label: str) -> bool:
+        if self._holding:
+            raise RuntimeError(f"{label} inside Model.hold(): end the hold first")
+        if target is None:
+            return False
+        current = self.document
+        if not self._settle(target, label, time.perf_counter(), record=False):
+            return False
+        step(current)
+        self.set_trait("can_undo", self._history.undo_target() is not None)
+        self.set_trait("can_redo", self._history.redo_target() is not None)
+        return True
+
+    def _check(self, old, new) -> None:
+        """Raise :class:`Rejected` with the document's problems in what ``new`` changed."""
+        changed, _, _ = edits.changed_parts(old, new)
+        if len(changed) == len(new.parts) or old.views is not new.views:
+            problems = new.validate(allow_outside=True)
+        else:  # only the touched parts: a drag stays cheap however many parts there are
+            touched = [part for part in new.parts if part.name in set(changed)]
+            problems = Document(new.views, touched).validate(allow_outside=True)
+            index = {j: new.part_names.index(part.name) for j, part in enumerate(touched)}
+            problems = [_reindex(problem, index) for problem in problems]
+        if problems:
+            raise Rejected("; ".join(problems))
+
+    def _settle(self, new, label: str, start: float, *, record: bool, select=False) -> bool:
+        """Reconstruct what ``new`` changed since the settled document and publish it; False if that failed."""
+        base = self._settled
+        changed, moved, removed = edits.changed_parts(base, new)
+        run = set(changed)
+        if self._follow:
+            run |= self._overlapping(moved + removed, self._footprints, exclude=run, names=new.part_names)
+        try:
+            meshes, geometry, warnings = self._reconstruct(new, run)
+            footprints = self._new_footprints(new, geometry)
+            if self._follow and moved:
+                more = self._overlapping(moved, footprints, exclude=run, names=new.part_names)
+                if more:
+                    extra = self._reconstruct(new, more)
+                    meshes, geometry, warnings = ({**meshes, **extra[0]}, {**geometry, **extra[1]},
+                                                  warnings + extra[2])
+                    run |= more
+        except Exception as failure:  # noqa: BLE001 - any failure keeps the last good meshes
+            if self.document is not base:
+                self._publish_document(base, False)
+            self._reject(f"{label}: the reconstruction failed, the change was not applied "
+                         f"({type(failure).__name__}: {failure})")
+            return False
+        if record:
+            self._history.record(base, label)
+        self._settled = new
+        self._footprints = {name: fp for name, fp in footprints.items() if name in set(new.part_names)}
+        for name in removed:
+            self._part_warnings.pop(name, None)
+        parts = {name: meshes[name] if name in run else self.parts[name] for name in new.part_names}
+        geometry = {name: geometry[name] if name in run else self.geometry[name] for name in new.part_names}
+        self._publish(new, parts, geometry, warnings, start, run=run, select=select)
+        return True
+
+    def _reconstruct(self, doc, names) -> tuple[dict, dict, list]:
+        """(meshes, geometry, warnings) of the parts ``names`` of ``doc`` (nothing to do for none)."""
+        if not names:
+            return {}, {}, []
+        ordered = [name for name in doc.part_names if name in names]
+        result = reconstruct(doc, parts=ordered, **self._options)
+        return result.parts, result.geometry, [(ordered, message) for message in result.warnings]
+
+    def _publish(self, doc, parts, geometry, warnings, start, *, run=None, select=False, count=True) -> None:
+        """Set every trait of a settled change, then notify (each trait once)."""
+        names = doc.part_names
+        run = set(names) if run is None else run
+        self._file_warnings(warnings, run)
+        listed = [m for name in names for m in self._part_warnings.get(name, [])]
+        elapsed = (time.perf_counter() - start) * 1e3
+        with self.hold_trait_notifications():
+            self._publish_document(doc, select)
+            self.set_trait("parts", parts)
+            self.set_trait("geometry", geometry)
+            self.set_trait("mesh", concatenate(list(parts.values())))
+            self.set_trait("warnings", list(dict.fromkeys(self._view_warnings + listed)))
+            self.set_trait("error", "")
+            self.set_trait("last_update_ms", elapsed)
+            if count:
+                self.set_trait("revision", self.revision + 1)
+            self.set_trait("can_undo", self._history.undo_target() is not None)
+            self.set_trait("can_redo", self._history.redo_target() is not None)
+
+    def _publish_document(self, doc, select) -> None:
+        """Show ``doc`` (settled or held) and keep the selection valid in it."""
+        with self.hold_trait_notifications():
+            self.set_trait("document", doc)
+            self.set_trait("error", "")
+            names = set(doc.part_names)
+            if select is not False:
+                self.selection = select if select in names else None
+            elif self.selection is not None and self.selection not in names:
+                self.selection = None
+            if self.selected_stroke is not None and self._find(doc, self.selected_stroke, missing=None) is None:
+                self.selected_stroke = None
+
+    def _reject(self, message: str) -> None:
+        self.set_trait("error", message)
+
+    def _file_warnings(self, warnings, run) -> None:
+        """Replace the warnings of the re-run parts with this run's (messages name their part)."""
+        for name in run:
+            self._part_warnings[name] = []
+        general = []
+        for names, message in warnings:
+            owners = [name for name in names if repr(name) in message]
+            for name in owners:
+                self._part_warnings[name].append(message)
+            if not owners:
+                general.append(message)
+        if warnings or run:
+            self._view_warnings = list(dict.fromkeys(general)) if general or len(run) else self._view_warnings
+
+    # -- internals: which parts to re-run ------------------------------------------------------------
+    def _new_footprints(self, doc, geometry) -> dict:
+        """``self._footprints`` updated with the re-run parts' ``{view: (x0, y0, x1, y1)}`` pixel boxes."""
+        footprints = dict(self._footprints)
+        cameras = doc.cameras
+        for name, part_geometry in geometry.items():
+            boxes = {}
+            for view in VIEW_NAMES:
+                points = np.concatenate((cameras[view].project(part_geometry.positions),
+                                         part_geometry.boundary_points[view].reshape(-1, 2)))
+                points = points[np.isfinite(points).all(axis=1)]
+                boxes[view] = np.concatenate((points.min(axis=0), points.max(axis=0)))
+            footprints[name] = boxes
+        return footprints
+
+    def _overlapping(self, sources, footprints, *, exclude, names) -> set:
+        """Names (not in ``exclude``) whose settled footprint overlaps, in a view, one of the ``sources``'
+        footprints in ``footprints``: the parts whose occlusion may have changed."""
+        found = set()
+        boxes = [footprints[name] for name in sources if name in footprints]
+        for name in names:
+            mine = self._footprints.get(name)
+            if name in exclude or mine is None:
+                continue
+            for box in boxes:
+                if any(_boxes_touch(mine[view], box[view]) for view in VIEW_NAMES):
+                    found.add(name)
+                    break
+        return found
+
+    # -- internals: strokes ---------------------------------------------------------------------------
+    def _id_of(self, stroke, kind: str) -> str:
+        """The stable id of a stroke object: assigned on first sight, shared by the copies that keep it."""
+        key = id(stroke)
+        entry = self._ids.get(key)
+        if entry is not None and entry[0]() is stroke:
+            return entry[1]
+        stroke_id = f"{kind}-{next(self._numbers)}"
+        self._register(stroke, stroke_id)
+        return stroke_id
+
+    def _register(self, stroke, stroke_id: str) -> None:
+        key, ids = id(stroke), self._ids
+
+        def forget(ref, key=key):
+            if ids.get(key, (None,))[0] is ref:
+                del ids[key]
+
+        ids[key] = (weakref.ref(stroke, forget), stroke_id)
+
+    def _find(self, doc, stroke_id: str, missing=KeyError):
+        """(part, list key, position, stroke) of ``stroke_id`` in ``doc``; raises KeyError, or returns ``missing``."""
+        for part in doc.parts:
+            for key in ("additions", "erosions", "marks"):
+                for position, stroke in enumerate(getattr(part, key)):
+                    entry = self._ids.get(id(stroke))
+                    if entry is not None and entry[1] == stroke_id and entry[0]() is stroke:
+                        return part, key, position, stroke
+        if missing is KeyError:
+            self.stroke(stroke_id)  # raises the KeyError that lists the ids
+        return missing
+
+    def _with_stroke(self, doc, part, key, position, stroke_id, stroke):
+        """``doc`` with stroke ``position`` of ``part.key`` replaced by ``stroke``, which keeps ``stroke_id``."""
+        self._register(stroke, stroke_id)
+        items = list(getattr(part, key))
+        items[position] = stroke
+        return edits.replace_part(doc, part.name, edits.part_with(part, **{key: items}))
+
+    # -- internals: checks ----------------------------------------------------------------------------
+    def _points(self, doc, view: str, points, what: str, *, minimum: int) -> np.ndarray:
+        """(n, 2) read-only float64 pixels inside ``view``'s image, or :class:`Rejected` naming ``what``."""
+        try:
+            array = np.array(points, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise Rejected(f"{what}: expected (n, 2) pixel points [[x, y], ...], got {points!r:.60}") from None
+        if array.ndim != 2 or array.shape[1] != 2:
+            raise Rejected(f"{what}: expected (n, 2) pixel points [[x, y], ...], got shape {array.shape}")
+        if len(array) < minimum:
+            raise Rejected(f"{what}: needs at least {minimum} points, got {len(array)}")
+        bad = np.flatnonzero(~np.isfinite(array).all(axis=1))
+        if bad.size:
+            raise Rejected(f"{what}: point {bad[0]} is {array[bad[0]].tolist()}, not finite numbers")
+        height, width = doc.views[view].shape
+        outside = np.flatnonzero((array[:, 0] < 0) | (array[:, 0] > width) | (array[:, 1] < 0) | (array[:, 1] > height))
+        if outside.size:
+            x, y = array[outside[0]]
+            raise Rejected(f"{what}: point {outside[0]} ({x:.1f}, {y:.1f}) lies outside the {view} image "
+                           f"({width} x {height} pixels)")
+        array.setflags(write=False)
+        return array
+
+    def _generated(self, doc, view: str, points: np.ndarray) -> np.ndarray:
+        """The other view's key points for ``points`` of ``view``: same rows, guessed columns."""
+        other = edits.other(view)
+        spec = doc.views[other]
+        rows = doc.cameras.epipolar_row(view, points)
+        columns = edits.guess_columns(edge_field(spec.pixels), spec.origin[0], rows)
+        return self._points(doc, other, np.column_stack((columns, rows)), f"the generated {other} key points",
+                            minimum=2)
+
+    @staticmethod
+    def _check_view(view) -> None:
+        if view not in VIEW_NAMES:
+            raise ValueError(f"view: expected 'front' or 'side', got {view!r}")
+
+    @staticmethod
+    def _check_new_name(name, doc) -> None:
+        if not isinstance(name, str) or not name:
+            raise Rejected(f"name: expected a non-empty string, got {name!r}")
+        if name in doc.part_names:
+            raise Rejected(f"name: a part is already called {name!r}")
+
+    def __repr__(self) -> str:
+        names = self.document.part_names
+        shown = ", ".join(map(repr, names[:5])) + (", ..." if len(names) > 5 else "")
+        return f"Model(parts=[{shown}], revision={self.revision}, error={self.error!r})"
+
+
+def _index(index, count: int, what: str) -> int:
+    """``index`` as a position in a sequence of ``count`` (negative from the end); IndexError if out of range."""
+    if isinstance(index, bool) or not isinstance(index, (int, np.integer)):
+        raise TypeError(f"{what}: expected an integer, got {index!r}")
+    if not -count <= index < count:
+        raise IndexError(f"{what}: {index} is out of range for {count} points")
+    return int(index) % count
+
+
+def _reindex(problem: str, index: dict) -> str:
+    """A problem of the touched-parts document with its ``parts[j]`` path given the real index."""
+    if problem.startswith("parts["):
+        j = int(problem[6:problem.index("]")])
+        return f"parts[{index[j]}]{problem[problem.index(']') + 1:]}"
+    return problem
+
+
+def _boxes_touch(a: np.ndarray, b: np.ndarray) -> bool:
+    """Two (x0, y0, x1, y1) boxes overlap or lie within :data:`OVERLAP_MARGIN_PX` of each other."""
+    m = OVERLAP_MARGIN_PX
+    return bool(a[0] <= b[2] + m and b[0] <= a[2] + m and a[1] <= b[3] + m and b[1] <= a[3] + m)
+
+
+def _per_view(value, view: str, what: str):
+    """``value`` for ``view``: itself, or its entry when it is a per-view mapping."""
+    if isinstance(value, dict):
+        if view not in value:
+            raise ValueError(f"{what}: a per-view mapping needs a {view!r} entry, got keys {list(value)}")
+        return value[view]
+    return value
+
+
+def _new_view(image, old: ViewSpec, view: str) -> ViewSpec:
+    """A view of ``image`` (array or path) with ``old``'s calibration; :class:`Rejected` if it cannot be read."""
+    try:
+        if isinstance(image, np.ndarray):
+            spec = ViewSpec.from_array(image, old.origin, old.pixels_per_unit, flip=old.flip)
+        else:
+            file = Path(image).absolute()
+            spec = ViewSpec(file.name, old.origin, old.pixels_per_unit, old.flip, base_dir=file.parent)
+            spec.pixels  # decodes now, so a bad file is rejected here
+    except DocumentError as problem:
+        raise Rejected(f"{view}: {problem}") from None
+    spec.extra = edits.copy.deepcopy(old.extra)
+    return spec
