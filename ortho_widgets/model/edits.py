@@ -28,6 +28,11 @@ STROKE_LISTS = {"addition": "additions", "erosion": "erosions", "edge": "marks",
 SKELETON_SAMPLES = 64
 
 
+def other(view: str) -> str:
+    """The view that is not ``view``."""
+    return "side" if view == "front" else "front"
+
+
 def frozen(points) -> np.ndarray:
     """A read-only float64 copy of ``points``: what the model's documents hold, so no one edits them in place."""
     array = np.array(points, dtype=np.float64)
@@ -200,14 +205,14 @@ def relocate_points(points: np.ndarray, view: str, part, cameras: StereoPair) ->
     -------
     (n, 2) pixels of the other view
     """
-    other = "side" if view == "front" else "front"
+    there_view = other(view)
     skeleton = projected_skeleton(part, cameras)
-    here, there = skeleton[view], skeleton[other]
+    here, there = skeleton[view], skeleton[there_view]
     segment, fraction = nearest_on_polyline(points, here)
     nxt = np.minimum(segment + 1, len(here) - 1)
     anchor_here = here[segment] + fraction[:, None] * (here[nxt] - here[segment])
     anchor_there = there[segment] + fraction[:, None] * (there[nxt] - there[segment])
-    scale = cameras[other].pixels_per_unit / cameras[view].pixels_per_unit
+    scale = cameras[there_view].pixels_per_unit / cameras[view].pixels_per_unit
     columns = anchor_there[:, 0] + (points[:, 0] - anchor_here[:, 0]) * scale
     return np.column_stack((columns, cameras.epipolar_row(view, points)))
 

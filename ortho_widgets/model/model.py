@@ -9,10 +9,12 @@ Every point is in pixels of its own view's image: x right, y down, origin at the
 
 from __future__ import annotations
 
+import copy
 import itertools
 import time
 import weakref
 from contextlib import contextmanager
+from functools import partial
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -21,7 +23,7 @@ import trimesh
 from traitlets import Bool, Enum, Float, HasTraits, Instance, Int, List, TraitError, Unicode, validate
 
 from ..config import Resolution
-from ..document import Document, DocumentError, ViewSpec
+from ..document import Document, DocumentError, Part, ViewSpec
 from ..geometry.cameras import VIEW_NAMES
 from ..reconstruct import concatenate, edge_field, reconstruct
 from . import edits
@@ -32,6 +34,8 @@ from .history import History
 TOOLS = ("alignment", "edge", "background", "addition", "erosion", "edit", "eraser")
 #: what :meth:`Model.add_stroke` adds: addition and erosion strokes, edge and background marks
 STROKE_KINDS = tuple(STROKE_LISTS)
+#: an error message lists at most this many of a document's problems
+MAX_PROBLEMS = 3
 #: two footprints closer than this (pixels) count as overlapping when deciding which parts to re-run
 OVERLAP_MARGIN_PX = 2.0
 
@@ -139,6 +143,7 @@ class Model(HasTraits):
         self._ids: dict[int, tuple[weakref.ref, str]] = {}
         self._numbers = itertools.count()
         self._holding = 0
+        self._held_labels: list[str] = []
         self._footprints: dict[str, dict] = {}
         self._part_warnings: dict[str, list] = {}
         self._view_warnings: list[str] = []
@@ -147,6 +152,7 @@ class Model(HasTraits):
         start = time.perf_counter()
         result = reconstruct(own, **self._options)
         self._settled = own
+        self._footprints = self._new_footprints(own, result.geometry)
         self._publish(own, result.parts, result.geometry, result.warnings, start, count=False)
 
     # -- construction -------------------------------------------------------------------------------
@@ -237,8 +243,6 @@ class Model(HasTraits):
             else:
                 view = "front" if given["front"] is not None else "side"
                 given[edits.other(view)] = self._generated(doc, view, given[view])
-            from ..document import Part
-
             return edits.with_parts(doc, [*doc.parts, Part(name, given)])
 
         return name if self._apply(f"add part {name!r}", build, select=name) else None
@@ -333,12 +337,10 @@ class Model(HasTraits):
             part = doc.part(name)
             self._check_new_name(chosen, doc)
             mirror = edits.mirror_part(part, chosen, doc.views["front"].origin[0])
-            width = doc.views["front"].shape[1]
             self._points(doc, "front", mirror.alignment["front"], "the mirrored front key points", minimum=2)
             for key in ("additions", "erosions", "marks"):
                 for stroke in getattr(mirror, key):
-                    self._points(doc, stroke.view, stroke.points, f"the mirrored {key[:-1]} (image width {width})",
-                                 minimum=2)
+                    self._points(doc, stroke.view, stroke.points, f"the mirrored {key[:-1]}", minimum=2)
             return edits.with_parts(doc, [*doc.parts, mirror])
 
         return chosen if self._apply(f"mirror {name!r}", build, select=chosen) else None
@@ -360,8 +362,6 @@ class Model(HasTraits):
         def build(doc):
             part = doc.part(name)
             stroke = edits.new_stroke(kind, view, self._points(doc, view, points, "points", minimum=2), width)
-            if width is not None and not (np.isfinite(stroke.width) and stroke.width > 0):
-                raise Rejected(f"width: must be a positive number of pixels, got {width!r}")
             created.append(stroke)
             key = STROKE_LISTS[kind]
             return edits.replace_part(doc, name, edits.part_with(part, **{key: [*getattr(part, key), stroke]}))
@@ -446,7 +446,7 @@ class Model(HasTraits):
         def build(doc):
             views = {}
             for view in VIEW_NAMES:
-                spec = edits.copy.copy(doc.views[view])
+                spec = copy.copy(doc.views[view])
                 if origin is not None:
                     spec.origin = _per_view(origin, view, "origin")
                 if pixels_per_unit is not None:
@@ -490,9 +490,10 @@ class Model(HasTraits):
 
     @validate("selected_stroke")
     def _valid_selected_stroke(self, proposal):
-        if proposal["value"] is not None:
-            self.stroke(proposal["value"])
-        return proposal["value"]
+        stroke_id = proposal["value"]
+        if stroke_id is not None and self._find(self.document, stroke_id, missing=None) is None:
+            raise TraitError(f"selected_stroke: no stroke {stroke_id!r} in the document")
+        return stroke_id
 
     # -- history ------------------------------------------------------------------------------------
     def undo(self) -> bool:
@@ -513,14 +514,16 @@ class Model(HasTraits):
         says why. Holds nest; undo and redo are not allowed inside one.
         """
         if not self._holding:
-            self._hold_start = self.document
+            self._held_labels = []
         self._holding += 1
         try:
             yield self
         finally:
             self._holding -= 1
-            if not self._holding and self.document is not self._hold_start:
-                self._settle(self.document, "edit", time.perf_counter(), record=True)
+            if not self._holding and self.document is not self._settled:
+                labels = list(dict.fromkeys(self._held_labels))
+                label = labels[0] if len(labels) == 1 else f"{len(self._held_labels)} edits"
+                self._settle(self.document, label, time.perf_counter(), partial(self._history.record, label=label))
 
     # -- internals: applying changes -----------------------------------------------------------------
     def _apply(self, label: str, build, *, select=False) -> bool:
@@ -535,21 +538,16 @@ class Model(HasTraits):
             return False
         if self._holding:
             self._publish_document(new, select)
+            self._held_labels.append(label)
             return True
-        return self._settle(new, label, start, record=True, select=select)
+        return self._settle(new, label, start, partial(self._history.record, label=label), select=select)
 
     def _travel(self, target, step, label: str) -> bool:
         if self._holding:
             raise RuntimeError(f"{label} inside Model.hold(): end the hold first")
         if target is None:
             return False
-        current = self.document
-        if not self._settle(target, label, time.perf_counter(), record=False):
-            return False
-        step(current)
-        self.set_trait("can_undo", self._history.undo_target() is not None)
-        self.set_trait("can_redo", self._history.redo_target() is not None)
-        return True
+        return self._settle(target, label, time.perf_counter(), step)
 
     def _check(self, old, new) -> None:
         """Raise :class:`Rejected` with the document's problems in what ``new`` changed."""
@@ -562,10 +560,14 @@ class Model(HasTraits):
             index = {j: new.part_names.index(part.name) for j, part in enumerate(touched)}
             problems = [_reindex(problem, index) for problem in problems]
         if problems:
-            raise Rejected("; ".join(problems))
+            more = f" (and {len(problems) - MAX_PROBLEMS} more)" if len(problems) > MAX_PROBLEMS else ""
+            raise Rejected("; ".join(problems[:MAX_PROBLEMS]) + more)
 
-    def _settle(self, new, label: str, start: float, *, record: bool, select=False) -> bool:
-        """Reconstruct what ``new`` changed since the settled document and publish it; False if that failed."""
+    def _settle(self, new, label: str, start: float, commit, select=False) -> bool:
+        """Reconstruct what ``new`` changed since the settled document and publish it; False if that failed.
+
+        ``commit(base)`` updates the history with the document ``base`` the change leaves, before publishing.
+        """
         base = self._settled
         changed, moved, removed = edits.changed_parts(base, new)
         run = set(changed)
@@ -587,8 +589,7 @@ class Model(HasTraits):
             self._reject(f"{label}: the reconstruction failed, the change was not applied "
                          f"({type(failure).__name__}: {failure})")
             return False
-        if record:
-            self._history.record(base, label)
+        commit(base)
         self._settled = new
         self._footprints = {name: fp for name, fp in footprints.items() if name in set(new.part_names)}
         for name in removed:
@@ -643,7 +644,10 @@ class Model(HasTraits):
         self.set_trait("error", message)
 
     def _file_warnings(self, warnings, run) -> None:
-        """Replace the warnings of the re-run parts with this run's (messages name their part)."""
+        """Replace the warnings of the re-run parts with this run's: a message goes to the parts it names
+        (``'name'`` quoted, as the pipeline writes them), the rest (about a view) replace the view warnings."""
+        if not run:
+            return
         for name in run:
             self._part_warnings[name] = []
         general = []
@@ -653,8 +657,7 @@ class Model(HasTraits):
                 self._part_warnings[name].append(message)
             if not owners:
                 general.append(message)
-        if warnings or run:
-            self._view_warnings = list(dict.fromkeys(general)) if general or len(run) else self._view_warnings
+        self._view_warnings = list(dict.fromkeys(general))
 
     # -- internals: which parts to re-run ------------------------------------------------------------
     def _new_footprints(self, doc, geometry) -> dict:
@@ -815,8 +818,8 @@ def _new_view(image, old: ViewSpec, view: str) -> ViewSpec:
         else:
             file = Path(image).absolute()
             spec = ViewSpec(file.name, old.origin, old.pixels_per_unit, old.flip, base_dir=file.parent)
-            spec.pixels  # decodes now, so a bad file is rejected here
+            _ = spec.pixels  # decodes now, so a bad file is rejected here
     except DocumentError as problem:
         raise Rejected(f"{view}: {problem}") from None
-    spec.extra = edits.copy.deepcopy(old.extra)
+    spec.extra = copy.deepcopy(old.extra)
     return spec
