@@ -66,8 +66,14 @@ CASE_LIST = (
 
 
 def load_mesh(path: Path) -> trimesh.Trimesh:
-    """The mesh of a shared file as one ``trimesh.Trimesh`` (a .glb scene is flattened with its transforms)."""
-    return trimesh.load(path, force="mesh")
+    """The mesh of a shared file as one ``trimesh.Trimesh``, vertices merged by position.
+
+    A .glb scene is flattened with its transforms. Texture seams split vertices in the files; merging them
+    (colours, normals and UVs dropped) makes the closed meshes watertight, so ``volume_iou`` can use exact
+    booleans on them.
+    """
+    loaded = trimesh.load(path, force="mesh")
+    return trimesh.Trimesh(loaded.vertices, loaded.faces, process=True)
 
 
 def make_case(case: Case, mesh_dir: Path, out: Path) -> dict:

@@ -179,6 +179,39 @@ def _line_centres(field: EdgeField, origins, directions, near) -> np.ndarray:
     return result
 
 
+def pixel_values(image: np.ndarray, points) -> tuple[np.ndarray, np.ndarray]:
+    """Values of an (H, W) ``image`` at the pixels under (..., 2) pixel points, and whether each is inside.
+
+    Points outside the image read ``image[0, 0]``; use the returned ``inside`` to mask them.
+    """
+    return _lookup(image, np.asarray(points, dtype=np.float64))
+
+
+def line_exits(field: EdgeField, origins, directions, along) -> np.ndarray:
+    """Where rays that stand on a line leave its ink: the distance past which a march may resume.
+
+    Parameters
+    ----------
+    field : the view's edges
+    origins, directions : (r, 2) float, pixel rays (unit directions)
+    along : (r,) float, distances along the rays of points on (or just before) a line, e.g. the line
+        centres :func:`march_to_edges` returns
+
+    Returns
+    -------
+    exits : (r,) float, the first distance beyond ``along`` off the ink (at most ``_MAX_LINE`` plus a
+        pixel beyond it, for ink wider than a line)
+    """
+    origins = np.asarray(origins, dtype=np.float64)
+    directions = np.asarray(directions, dtype=np.float64)
+    offsets = np.arange(0.0, _MAX_LINE + 1.0 + _FINE, _FINE)
+    distance = np.asarray(along, dtype=np.float64)[:, None] + offsets[None, :]
+    inked, inside = _lookup(field.mask, origins[:, None] + distance[..., None] * directions[:, None])
+    off = ~(inked & inside)
+    first = np.where(off.any(axis=1), np.argmax(off, axis=1), len(offsets) - 1)
+    return distance[np.arange(len(distance)), first]
+
+
 def ray_polyline_hits(origins, directions, polyline) -> np.ndarray:
     """Distance along each ray to its nearest crossing with a polyline, NaN where it misses.
 

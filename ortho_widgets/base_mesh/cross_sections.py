@@ -2,7 +2,7 @@
 
 A cross-section at skeleton sample s(t) lies in the plane perpendicular to the tangent T. Each view
 measures the cross-section's extent along the one in-plane direction it sees edge-on,
-``m_view = T x view_direction``: the image perpendicular of the projected skeleton. The two pairs of
+``m_view = T x (the view's axis: front Z, side X)``: the image perpendicular of the projected skeleton. The two pairs of
 measurements are the (up to) four poles of the paper's cross-section ellipse (Section "Cross-section
 modeling"); each quadrant gets its own semi-axes, so a part need not be centred on its skeleton.
 """
@@ -13,34 +13,36 @@ import numpy as np
 
 from ..geometry.vectors import cross, dot, unit
 
-#: below this |T x view_direction| a view sees the skeleton end-on and measures T x (the other axis)
+#: below this |T x view axis| a view sees the skeleton end-on and measures T x (the other axis)
 END_ON = 0.25
 #: below this |sin| between the two measured directions both views see the same axis: circular section
 SAME_AXIS = 0.3
 
 
-def pole_directions(tangents: np.ndarray, front_axis: np.ndarray, side_axis: np.ndarray):
-    """The in-plane directions each view measures.
+def pole_directions(tangents: np.ndarray):
+    """The in-plane directions each view measures: ``T x Z`` for the front view, ``T x X`` for the side.
 
     Parameters
     ----------
     tangents : (..., 3) unit skeleton tangents
-    front_axis, side_axis : (3,) the views' viewing axes (front Z, side X)
 
     Returns
     -------
     m_front, m_side : (..., 3) unit vectors perpendicular to the tangents
     """
-    cf = cross(tangents, front_axis)
-    cs = cross(tangents, side_axis)
-    nf = np.linalg.norm(cf, axis=-1, keepdims=True)
-    ns = np.linalg.norm(cs, axis=-1, keepdims=True)
-    m_front = unit(cf)
-    m_side = unit(cs)
-    # a view that looks along the skeleton sees the whole cross-section: measure the direction
+    tx, ty, tz = tangents[..., 0], tangents[..., 1], tangents[..., 2]
+    zero = np.zeros_like(tx)
+    across_front = np.stack((ty, -tx, zero), axis=-1)  # T x (0, 0, 1)
+    across_side = np.stack((zero, tz, -ty), axis=-1)  # T x (1, 0, 0)
+    end_on_front = np.hypot(tx, ty)[..., None] < END_ON
+    end_on_side = np.hypot(ty, tz)[..., None] < END_ON
+    m_front, m_side = unit(across_front), unit(across_side)
+    # a view that looks along the skeleton sees the whole section: it measures the direction
     # perpendicular to the other view's, in the section plane
-    m_front = np.where(nf < END_ON, unit(cross(tangents, m_side)), m_front)
-    m_side = np.where(ns < END_ON, unit(cross(tangents, m_front)), m_side)
+    if end_on_front.any():
+        m_front = np.where(end_on_front, unit(cross(tangents, m_side)), m_front)
+    if end_on_side.any():
+        m_side = np.where(end_on_side, unit(cross(tangents, m_front)), m_side)
     return m_front, m_side
 
 

@@ -79,7 +79,7 @@ def sample_skeletons(
         lengths.append(curve.length)
     positions = np.array(positions).reshape(len(names), len(t), 3)
     tangents = np.array(tangents).reshape(len(names), len(t), 3)
-    m_front, m_side = pole_directions(tangents, cameras.front.view_direction, cameras.side.view_direction)
+    m_front, m_side = pole_directions(tangents)
     if len(names):
         normals, binormals = rotation_minimizing_frames(tangents, m_front[:, 0])
     else:

@@ -62,11 +62,6 @@ class Camera:
             return np.array([1.0, 0.0, 0.0])
         return np.array([0.0, 0.0, 1.0 if self.flip else -1.0])
 
-    @property
-    def view_direction(self) -> np.ndarray:
-        """(3,) float: the world axis this camera looks along (front Z, side X); its depth axis."""
-        return np.array([0.0, 0.0, 1.0]) if self.name == "front" else np.array([1.0, 0.0, 0.0])
-
     # -- conversions ------------------------------------------------------------------------------
     def pixels_to_plane(self, pixels) -> np.ndarray:
         """(n, 2) pixels -> (n, 2) world ``(h, Y)`` in this view's image plane."""
@@ -92,11 +87,8 @@ class Camera:
         return np.column_stack((d @ self.horizontal_axis * k, -d[:, 1] * k))
 
     def depth(self, points) -> np.ndarray:
-        """(n,) distance toward this camera: front +Z, side the world axis that points at the viewer.
-
-        For the side camera h = -Z means the viewer looks along -X from +X... the camera sits on the side
-        where ``horizontal_axis x up`` points, so nearer points have a larger value.
-        """
+        """(n,) distance toward this camera (larger is nearer): front +Z; side +X (its picture's right is -Z,
+        so it stands on +X), or -X when flipped."""
         v = _as_points(points, 3, "points")
         toward_camera = np.cross(self.horizontal_axis, [0.0, 1.0, 0.0])
         return v @ toward_camera

@@ -1,0 +1,376 @@
+"""Quality of the reconstruction on real character meshes, and how its cost scales.
+
+For every case in ``benchmarks/cases/`` (made by ``make_cases.py``, strokes placed by hand): reconstruct
+``doc.json`` (alignment strokes only, ``refine=False``) and ``doc_refined.json`` (with refinement strokes,
+``refine=True``), compare each with ``truth.ply`` and write ``docs/quality.md`` with one picture per case under
+``docs/images/quality/``. Then time the reconstruction against the number of parts and the resolution and write
+the plot and a linear fit into ``docs/benchmarks.md`` (section "scaling"). Run from the repository root:
+
+    python benchmarks/quality.py [--only NAME ...] [--no-scaling]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+import trimesh
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from report import DOCS, machine, median_ms, write_section  # noqa: E402
+
+from ortho_widgets import reconstruct  # noqa: E402
+from ortho_widgets.document import Document  # noqa: E402
+from ortho_widgets.geometry.cameras import VIEW_NAMES  # noqa: E402
+from ortho_widgets.geometry.raster import mesh_silhouette, outline  # noqa: E402
+from ortho_widgets.metrics import chamfer_distance, silhouette_iou, volume_iou  # noqa: E402
+from ortho_widgets.synth.render import shaded_view  # noqa: E402
+
+CASES = Path(__file__).resolve().parent / "cases"
+IMAGES = DOCS / "images" / "quality"
+#: the issue's targets: mean silhouette IoU per view and mean volume IoU
+TARGETS = {"silhouette": 0.95, "volume": 0.85}
+#: voxels along the longest side when a shape is not a closed volume (exact booleans otherwise)
+VOXELS = 256
+#: the two settings every case is scored in: (label, document file, refine)
+SETTINGS = (("alignment only", "doc.json", False), ("refined", "doc_refined.json", True))
+#: the CC BY meshes, whose authors are credited under every picture of them
+CREDIT_KEYS = ("CC BY",)
+
+
+@dataclass
+class Score:
+    """The figures of one reconstruction of one case.
+
+    Attributes
+    ----------
+    parts, strokes : how many parts and strokes (alignment strokes count one per view, plus every
+        addition, erosion and mark)
+    silhouette : {view: IoU of the reconstruction's silhouette with the truth's}
+    volume : volume IoU with the truth
+    chamfer : symmetric Chamfer distance / the truth's bounding-box diagonal
+    time_ms : median reconstruction time (edges cached, as in the widgets after the first run)
+    """
+
+    parts: int
+    strokes: int
+    silhouette: dict
+    volume: float
+    chamfer: float
+    time_ms: float
+
+
+def case_names() -> list[str]:
+    """The case folders that hold a ``doc.json``, sorted."""
+    return sorted(p.parent.name for p in CASES.glob("*/doc.json"))
+
+
+def load_truth(name: str) -> trimesh.Trimesh:
+    """A case's ground-truth mesh, in its documents' world coordinates."""
+    return trimesh.load(CASES / name / "truth.ply", process=False)
+
+
+def count_strokes(doc: Document) -> int:
+    """Alignment strokes (one per view) plus additions, erosions and marks."""
+    return sum(2 + len(p.additions) + len(p.erosions) + len(p.marks) for p in doc.parts)
+
+
+def surface_union(meshes: list) -> list:
+    """The outer surface of overlapping closed parts (their boolean union), else the parts themselves.
+
+    Chamfer distance samples every face it is given; faces buried inside another part are no surface a user
+    sees, so the parts are unioned first when every one is a closed volume.
+    """
+    if all(m.is_volume for m in meshes):
+        union = meshes[0] if len(meshes) == 1 else trimesh.boolean.union(meshes, engine="manifold")
+        if len(union.faces):
+            return [union]
+    return meshes
+
+
+def score(doc: Document, truth: trimesh.Trimesh, *, refine: bool, repeat: int = 5):
+    """Reconstruct ``doc`` and compare it with ``truth``; returns ``(Score, Reconstruction, targets)``.
+
+    ``targets`` is ``{view: (H, W) bool}``, the truth's silhouettes, the same pixels as the drawings'
+    (one rasteriser for both).
+    """
+    result = reconstruct(doc, refine=refine)
+    time_ms = median_ms(lambda: reconstruct(doc, refine=refine), repeat=repeat, warmup=1)
+    meshes = list(result.parts.values())
+    cameras = doc.cameras
+    targets = {v: mesh_silhouette(truth, cameras[v], doc.views[v].pixels.shape[:2]) for v in VIEW_NAMES}
+    silhouette = {v: silhouette_iou(meshes, cameras[v], targets[v]) for v in VIEW_NAMES}
+    volume = volume_iou(meshes, truth, resolution=VOXELS)
+    chamfer = chamfer_distance(surface_union(meshes), truth)
+    figures = Score(len(doc.parts), count_strokes(doc), silhouette, volume, chamfer, time_ms)
+    return figures, result, targets
+
+
+def overlay(drawing: np.ndarray, target: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """(H, W, 3) uint8: the drawing, the truth's outline in grey-blue and the reconstruction's outline in red."""
+    picture = drawing.copy()
+    picture[outline(target, 1)] = (120, 150, 220)
+    picture[outline(mask, 1)] = (220, 30, 30)
+    return picture
+
+
+def case_picture(doc: Document, truth, results: dict, targets: dict, path: Path) -> None:
+    """One row per setting: front and side drawings with the reprojected outline, the 3D result and the truth."""
+    rows = []
+    truth_view = shaded_view(truth, azimuth=35.0, elevation=15.0, size=(512, 512), colors=[[170, 170, 170]])
+    for result in results.values():
+        meshes = list(result.parts.values())
+        tiles = []
+        for view in VIEW_NAMES:
+            camera = doc.cameras[view]
+            drawing = np.asarray(doc.views[view].pixels)
+            mask = mesh_silhouette(trimesh.util.concatenate(meshes), camera, drawing.shape[:2])
+            tiles.append(overlay(drawing, targets[view], mask))
+        tiles.append(shaded_view(meshes, azimuth=35.0, elevation=15.0, size=(512, 512)))
+        tiles.append(truth_view)
+        rows.append(np.hstack([np.pad(t, ((4, 4), (4, 4), (0, 0)), constant_values=255) for t in tiles]))
+    picture = np.vstack(rows)
+    picture = cv2.resize(picture, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(path), cv2.cvtColor(picture, cv2.COLOR_RGB2BGR))
+
+
+def case_source(name: str) -> dict:
+    """``{"licence": ..., "credit": ...}`` from a case's SOURCES.md."""
+    found = {}
+    for line in (CASES / name / "SOURCES.md").read_text(encoding="utf-8").splitlines():
+        for key in ("licence", "credit", "what"):
+            if line.startswith(f"- {key}: "):
+                found[key] = line.split(": ", 1)[1]
+    return found
+
+
+def run_cases(names: list[str], *, pictures: bool = True) -> dict:
+    """``{case: {setting label: Score}}`` for the named cases (a setting whose document is missing is skipped)."""
+    scores = {}
+    for name in names:
+        truth = load_truth(name)
+        results, per_case, targets = {}, {}, None
+        for label, file, refine in SETTINGS:
+            path = CASES / name / file
+            if not path.exists():
+                continue
+            doc = Document.load(path)
+            figures, result, targets = score(doc, truth, refine=refine)
+            per_case[label], results[label] = figures, result
+            print(f"{name:12s} {label:15s} {format_row(figures)}")
+        if pictures and results:
+            case_picture(doc, truth, results, targets, IMAGES / f"{name}.png")
+        scores[name] = per_case
+    return scores
+
+
+def format_row(s: Score) -> str:
+    return (
+        f"parts {s.parts:2d} strokes {s.strokes:3d} sil front {s.silhouette['front']:.3f} side "
+        f"{s.silhouette['side']:.3f} vol {s.volume:.3f} chamfer {s.chamfer:.4f} time {s.time_ms:.1f} ms"
+    )
+
+
+def means(scores: dict, label: str) -> dict:
+    """Mean figures of one setting over the cases that have it."""
+    rows = [per_case[label] for per_case in scores.values() if label in per_case]
+    return {
+        "n": len(rows),
+        "front": float(np.mean([r.silhouette["front"] for r in rows])),
+        "side": float(np.mean([r.silhouette["side"] for r in rows])),
+        "volume": float(np.mean([r.volume for r in rows])),
+        "chamfer": float(np.mean([r.chamfer for r in rows])),
+        "time_ms": float(np.mean([r.time_ms for r in rows])),
+    }
+
+
+def quality_markdown(scores: dict) -> str:
+    """The tables, the means against the targets, and the pictures with their credits."""
+    lines = [
+        f"`python benchmarks/quality.py` on {machine()}. Each case is a shared mesh drawn by "
+        "`benchmarks/make_cases.py` (512 x 512 ink, front and side); its parts and strokes were placed by hand "
+        "on those drawings. Silhouette IoU compares the reconstruction's silhouette with the truth's in each "
+        "view; volume IoU is exact (booleans) where both shapes are closed, else on a 256-voxel grid; Chamfer is "
+        "the symmetric mean distance of the parts' union to the truth over the truth's bounding-box diagonal; "
+        "time is the median of 5 reconstructions with the drawings' edges cached.",
+        "",
+    ]
+    for label, _, refine in SETTINGS:
+        lines += [
+            f"### {label.capitalize()} (`reconstruct(doc, refine={refine})`)",
+            "",
+            "| case | parts | strokes | silhouette IoU front | silhouette IoU side | volume IoU | Chamfer | time (ms) |",
+            "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
+        ]
+        for name, per_case in scores.items():
+            if label in per_case:
+                s = per_case[label]
+                lines.append(
+                    f"| {name} | {s.parts} | {s.strokes} | {s.silhouette['front']:.3f} | {s.silhouette['side']:.3f}"
+                    f" | {s.volume:.3f} | {s.chamfer:.4f} | {s.time_ms:.1f} |"
+                )
+        m = means(scores, label)
+        lines.append(
+            f"| **mean** ({m['n']} cases) | | | **{m['front']:.3f}** | **{m['side']:.3f}** | **{m['volume']:.3f}** "
+            f"| {m['chamfer']:.4f} | {m['time_ms']:.1f} |"
+        )
+        ok = {
+            "front": m["front"] >= TARGETS["silhouette"],
+            "side": m["side"] >= TARGETS["silhouette"],
+            "volume": m["volume"] >= TARGETS["volume"],
+        }
+        lines += [
+            "",
+            f"Targets: mean silhouette IoU >= {TARGETS['silhouette']} in both views (front "
+            f"{'met' if ok['front'] else 'MISSED'}, side {'met' if ok['side'] else 'MISSED'}), mean volume IoU >= "
+            f"{TARGETS['volume']} ({'met' if ok['volume'] else 'MISSED'}).",
+            "",
+        ]
+    lines += [
+        "### Pictures",
+        "",
+        "Per case, one row per setting (top: alignment only, bottom: refined): the front and side drawings with "
+        "the truth's outline (blue) and the reconstruction's reprojected outline (red), the reconstruction "
+        "(one colour per part) and the ground truth, both from azimuth 35, elevation 15.",
+        "",
+    ]
+    for name in scores:
+        source = case_source(name)
+        credit = source.get("credit", "")
+        licence = source.get("licence", "")
+        lines += [
+            f"**{name}** ({source.get('what', '')}). Mesh: {credit}; licence {licence}.",
+            "",
+            f"![{name}](images/quality/{name}.png)",
+            "",
+        ]
+    return "\n".join(lines)
+
+
+# -- scaling -------------------------------------------------------------------------------------------------
+def scaling_document(base: Document, parts: int) -> Document:
+    """``base`` with its parts repeated (renamed) until there are ``parts`` of them."""
+    data = base.to_dict()
+    source = data["parts"]
+    data["parts"] = [dict(source[i % len(source)], name=f"p{i}") for i in range(parts)]
+    return Document.from_dict(data, base_dir=base.base_dir)
+
+
+def fit_line(x, y) -> dict:
+    """Least-squares line and power law through (x, y): slope, intercept, R^2 and the log-log exponent."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    slope, intercept = np.polyfit(x, y, 1)
+    residual = y - (slope * x + intercept)
+    r2 = 1.0 - residual.var() / y.var()
+    exponent = np.polyfit(np.log(x), np.log(y), 1)[0]
+    return {"slope": float(slope), "intercept": float(intercept), "r2": float(r2), "exponent": float(exponent)}
+
+
+def scaling(case: str = "makehuman") -> str:
+    """Time against parts (1..64) and against resolution; writes the plot, returns the markdown section."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    base = Document.load(CASES / case / "doc.json")
+    reconstruct(base, refine=False)  # edges once
+    part_counts = [1, 2, 4, 8, 16, 32, 48, 64]
+    by_parts = {}
+    for refine in (False, True):
+        by_parts[refine] = [
+            median_ms(lambda d=scaling_document(base, n): reconstruct(d, refine=refine), repeat=5, warmup=1)
+            for n in part_counts
+        ]
+    samples = [10, 20, 40, 80, 160, 320]
+    by_samples = [
+        median_ms(lambda s=s: reconstruct(base, samples=s, refine=False), repeat=5, warmup=1) for s in samples
+    ]
+    rings = [8, 16, 32, 64, 128, 256]
+    by_ring = [median_ms(lambda r=r: reconstruct(base, ring=r, refine=False), repeat=5, warmup=1) for r in rings]
+    fits = {
+        "parts, base mesh": fit_line(part_counts, by_parts[False]),
+        "parts, refined": fit_line(part_counts, by_parts[True]),
+        "sections per part": fit_line(samples, by_samples),
+        "vertices per section": fit_line(rings, by_ring),
+    }
+
+    figure, axes = plt.subplots(1, 2, figsize=(10, 4))
+    axes[0].plot(part_counts, by_parts[False], "o-", label="base mesh (refine=False)")
+    axes[0].plot(part_counts, by_parts[True], "s-", label="refined (refine=True)")
+    axes[0].set(xlabel="parts", ylabel="reconstruction time (ms)", title="Time against parts (40 x 32 per part)")
+    axes[1].plot(samples, by_samples, "o-", label="sections per part (ring 32)")
+    axes[1].plot(rings, by_ring, "s-", label="vertices per section (40 sections)")
+    axes[1].set(xlabel="resolution", ylabel="reconstruction time (ms)", title=f"Time against resolution ({case})")
+    axes[1].set_xscale("log", base=2)
+    for ax in axes:
+        ax.grid(alpha=0.3)
+        ax.legend()
+    figure.tight_layout()
+    path = DOCS / "images" / "scaling.png"
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path, dpi=100)
+    plt.close(figure)
+
+    n_base = len(base.parts)
+    lines = [
+        "## Scaling",
+        "",
+        f"`python benchmarks/quality.py` on {machine()}; medians of 5. Left: the `{case}` case's {n_base} parts "
+        "repeated to 1..64 parts (default resolution). Right: its document at other resolutions, one knob at a "
+        "time. Drawings' edges cached.",
+        "",
+        "![scaling](images/scaling.png)",
+        "",
+        "| series | x | time (ms) | linear fit: ms per unit + intercept | R^2 | log-log exponent |",
+        "| --- | --- | --- | --- | ---: | ---: |",
+    ]
+    series = {
+        "parts, base mesh": (part_counts, by_parts[False]),
+        "parts, refined": (part_counts, by_parts[True]),
+        "sections per part": (samples, by_samples),
+        "vertices per section": (rings, by_ring),
+    }
+    for name, (x, y) in series.items():
+        f = fits[name]
+        lines.append(
+            f"| {name} | {', '.join(map(str, x))} | {', '.join(f'{v:.1f}' for v in y)} | "
+            f"{f['slope']:.3f} x + {f['intercept']:.2f} | {f['r2']:.4f} | {f['exponent']:.2f} |"
+        )
+    verdicts = []
+    for name, f in fits.items():
+        linear = f["r2"] >= 0.98 and f["exponent"] <= 1.15
+        verdicts.append(f"{name}: {'linear' if linear else 'NOT linear'} (R^2 {f['r2']:.3f}, exponent {f['exponent']:.2f})")
+    lines += [
+        "",
+        "Linear means R^2 >= 0.98 of the straight-line fit and a log-log slope <= 1.15 (an exponent below 1 is "
+        "the fixed cost per call being amortised). " + "; ".join(verdicts) + ".",
+    ]
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", nargs="*", help="case names (default: all)")
+    parser.add_argument("--no-scaling", action="store_true")
+    args = parser.parse_args()
+    names = [n for n in case_names() if not args.only or n in args.only]
+    start = time.perf_counter()
+    scores = run_cases(names)
+    if not args.only:
+        path = write_section("quality", quality_markdown(scores), document="quality.md", title="Quality")
+        print(f"wrote {path}")
+    if not args.no_scaling:
+        path = write_section("scaling", scaling())
+        print(f"wrote {path}")
+    print(f"{time.perf_counter() - start:.1f} s")
+
+
+if __name__ == "__main__":
+    main()

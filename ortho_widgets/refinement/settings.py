@@ -1,0 +1,83 @@
+"""Defaults and thresholds of the local refinement, in one place (pixels unless said otherwise)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class RefinementSettings:
+    """The few numbers the refinement step depends on; ``docs/notes/refinement.md`` says how each was chosen.
+
+    Region-based boundary extraction (:mod:`~ortho_widgets.refinement.regions`)
+
+    Attributes
+    ----------
+    region_share : a connected area of paper belongs to a part's region when at least this share of the
+        part's skeleton samples lie in it
+    region_min_seeds : ... and at least this many samples
+    max_crossings : a ray passes at most this many ignored lines (stray lines, occluders' outlines)
+
+    Occlusion (:mod:`~ortho_widgets.refinement.occlusion`)
+
+    outline_tolerance_px : a ray's hit this close to another part's boundary lies on that part's outline
+    depth_margin_px : a part is nearer to the camera than another where its skeleton is nearer by more
+        than this (converted to world units with the view's scale)
+    twin_distance_px : two parts are twins in a view (left and right limbs seen from the side) when one's
+        projected skeleton stays this close to the other's ...
+    twin_width_ratio : ... and their widths in the other view differ by at most this factor
+    occluded_reach : past an occluder a ray searches at most this many times the part's visible
+        boundary distance on that side
+
+    Addition strokes (:mod:`~ortho_widgets.refinement.additions`)
+
+    addition_window : a ray's crossing with an addition stroke counts for its skeleton sample when the
+        crossing's nearest skeleton sample is at most this many samples away
+
+    Eq. 5 fit (:mod:`~ortho_widgets.refinement.fit`, :mod:`~ortho_widgets.refinement.sections`)
+
+    weight_edge, weight_addition, weight_fallback : least-squares weights of a boundary sample found on
+        an edge or an edge mark, on an addition stroke, or filled in by a fallback
+    prior_weight : weight of the base mesh's radii at every sample (keeps the fit determined where
+        nothing was measured)
+    smoothing : weight of the B-spline's second differences (pixels squared per coefficient)
+    fit_sweeps : alternating sweeps over the front-measured and side-measured semi-axes
+
+    End caps (:mod:`~ortho_widgets.refinement.erosion`)
+
+    cap_rings_min, cap_rings_max : rings of a deformed cap between its rim and its apex
+    cap_margin_rings : tube rings above the deepest cut that the Laplacian editing may still move
+    """
+
+    region_share: float = 0.2
+    region_min_seeds: int = 3
+    max_crossings: int = 6
+    outline_tolerance_px: float = 2.5
+    depth_margin_px: float = 1.0
+    twin_distance_px: float = 4.0
+    twin_width_ratio: float = 1.3
+    occluded_reach: float = 2.0
+    addition_window: int = 2
+    weight_edge: float = 1.0
+    weight_addition: float = 4.0
+    weight_fallback: float = 0.05
+    prior_weight: float = 1e-3
+    smoothing: float = 2.0
+    fit_sweeps: int = 2
+    cap_rings_min: int = 3
+    cap_rings_max: int = 24
+    cap_margin_rings: int = 2
+
+    def __post_init__(self) -> None:
+        if not 0.0 < self.region_share <= 1.0:
+            raise ValueError(f"region_share must be in (0, 1], got {self.region_share}")
+        for name in ("max_crossings", "region_min_seeds", "fit_sweeps", "cap_rings_min", "cap_margin_rings"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)}")
+        if self.cap_rings_max < self.cap_rings_min:
+            raise ValueError(
+                f"cap_rings_max ({self.cap_rings_max}) must not be below cap_rings_min ({self.cap_rings_min})"
+            )
+
+
+SETTINGS = RefinementSettings()
