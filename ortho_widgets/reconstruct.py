@@ -158,6 +158,13 @@ def reconstruct(
 
     radii, more = section_radii(skeletons, boundaries, cameras, tolerances)
     warnings += more
+    if refine:
+        from .refinement import refine_sections
+
+        floor = tolerances.min_radius_px / cameras.front.pixels_per_unit
+        radii = refine_sections(skeletons, boundaries, cameras, radii, floor=floor)
+        now = time.perf_counter()
+        timings["sections"], clock = (now - clock) * 1e3, now
     meshes, geometry = build_meshes(skeletons, boundaries, radii, resolution)
     now = time.perf_counter()
     timings["mesh"], clock = (now - clock) * 1e3, now
@@ -166,7 +173,7 @@ def reconstruct(
     if refine:
         from .refinement import refine_meshes
 
-        refine_meshes(doc, selected, cameras, fields, skeletons, boundaries, result)
+        refine_meshes(doc, selected, cameras, fields, skeletons, boundaries, result, ring=resolution.ring)
         now = time.perf_counter()
         timings["refine"], clock = (now - clock) * 1e3, now
     timings["total"] = (time.perf_counter() - start) * 1e3
@@ -186,7 +193,11 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         vb: ViewBoundaries = boundaries[view]
         world[view] = fill_missing(vb.world(), skeletons.t)
     for index, name in enumerate(skeletons.names):
-        missing = {view: np.isnan(boundaries[view].distance[index]).mean() for view in VIEW_NAMES}
+        # hidden samples (OCCLUDED) are the refinement's to report
+        missing = {
+            view: (np.isnan(boundaries[view].distance[index]) & (boundaries[view].source[index] != Source.OCCLUDED)).mean()
+            for view in VIEW_NAMES
+        }
         for view in VIEW_NAMES:
             if missing[view] > 0.5:
                 warnings.append(
@@ -207,8 +218,8 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         elif np.isnan(side).all():
             side[:] = np.nanmean(front)
         for view in VIEW_NAMES:
-            fallback = np.isnan(boundaries[view].distance[index]) & (
-                boundaries[view].source[index] != Source.INTERPOLATED
+            fallback = np.isnan(boundaries[view].distance[index]) & ~np.isin(
+                boundaries[view].source[index], (Source.INTERPOLATED, Source.OCCLUDED)
             )
             boundaries[view].source[index][fallback] = Source.FALLBACK
     e1 = skeletons.m_front

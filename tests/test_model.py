@@ -11,7 +11,7 @@ from unittest import mock
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from traitlets import TraitError
 
@@ -27,10 +27,12 @@ PIXELS_PER_UNIT = 50.0
 #: a small character: name -> (skeleton start, end, radius), world units
 PARTS = {
     "torso": ([0.0, 0.85, 0.0], [0.0, 1.5, 0.0], 0.2),
-    "head": ([0.0, 1.6, 0.0], [0.0, 1.95, 0.0], 0.15),
+    "head": ([0.0, 1.75, 0.0], [0.0, 2.05, 0.0], 0.15),
     "arm_r": ([-0.3, 1.42, 0.0], [-0.58, 0.95, 0.0], 0.06),
 }
-FAST = {"samples": 8, "ring": 8}
+#: low resolution; the model's mechanics do not need the refinement, the tests of re-run sets do
+FAST = {"samples": 8, "ring": 8, "refine": False}
+REFINED = {"samples": 8, "ring": 8}
 
 
 def _drawings(radius_scale: float = 1.0):
@@ -420,7 +422,7 @@ def test_hold_coalesces_a_drag_into_one_update_and_one_undo_step(model):
 
 
 def test_untouched_parts_keep_their_mesh_objects(doc):
-    model = Model(doc, refine=False, **FAST)
+    model = Model(doc, **FAST)
     meshes = dict(model.parts)
     x, y = model.document.part("head").alignment["front"][1]
     model.move_point("head", "front", 1, (x + 2.0, y))
@@ -430,28 +432,31 @@ def test_untouched_parts_keep_their_mesh_objects(doc):
     assert model.parts["torso"] is meshes["torso"] and model.parts["arm_r"] is not meshes["arm_r"]
 
 
-def test_a_moved_skeleton_re_runs_the_parts_it_overlaps(model):
+def test_a_change_re_runs_the_overlap_component_with_the_refinement(doc):
+    model = Model(doc, **REFINED)
+    full = {name: mesh.vertices.copy() for name, mesh in Model(doc, **REFINED).parts.items()}
     meshes = dict(model.parts)
     x, y = model.document.part("arm_r").alignment["front"][1]
     model.move_point("arm_r", "front", 1, (x - 1.0, y))
-    # the arm overlaps the torso in the side view, not the head
+    # the arm overlaps the torso in the side view, the head overlaps neither
     assert model.parts["torso"] is not meshes["torso"] and model.parts["head"] is meshes["head"]
-    meshes = dict(model.parts)
-    model.add_stroke("arm_r", "addition", "front", [[40.0, 70.0], [33.0, 85.0]])  # strokes move no skeleton
-    assert model.parts["torso"] is meshes["torso"]
+    model.move_point("arm_r", "front", 1, (x, y))
+    for name, vertices in full.items():
+        np.testing.assert_allclose(model.parts[name].vertices, vertices, atol=1e-9)
+    unfollowed = Model(doc, follow_overlaps=False, **REFINED)
+    meshes = dict(unfollowed.parts)
+    unfollowed.move_point("arm_r", "front", 1, (x - 1.0, y))
+    assert unfollowed.parts["torso"] is meshes["torso"]
 
 
 def test_changed_parts_is_an_identity_test(doc):
-    same = edits.with_parts(doc, doc.parts)
-    assert edits.changed_parts(doc, same) == ([], [], [])
+    assert edits.changed_parts(doc, edits.with_parts(doc, doc.parts)) == ([], [])
     stroked = edits.replace_part(doc, "head", edits.part_with(doc.part("head"), additions=[]))
-    assert edits.changed_parts(doc, stroked) == (["head"], [], [])
-    moved = edits.replace_part(doc, "head", edits.part_with(doc.part("head"), alignment=dict(doc.part("head").alignment)))
-    assert edits.changed_parts(doc, moved) == (["head"], ["head"], [])
-    assert edits.changed_parts(doc, edits.with_parts(doc, doc.parts[:2])) == ([], [], ["arm_r"])
-    assert edits.changed_parts(doc, edits.with_views(doc, doc.views)) == ([], [], [])
+    assert edits.changed_parts(doc, stroked) == (["head"], [])
+    assert edits.changed_parts(doc, edits.with_parts(doc, doc.parts[:2])) == ([], ["arm_r"])
+    assert edits.changed_parts(doc, edits.with_views(doc, doc.views)) == ([], [])
     views = edits.with_views(doc, {**doc.views, "side": copy.copy(doc.views["side"])})
-    assert edits.changed_parts(doc, views) == (doc.part_names, doc.part_names, [])
+    assert edits.changed_parts(doc, views) == (doc.part_names, [])
 
 
 def test_last_update_ms_and_undo_labels(model):
@@ -545,12 +550,13 @@ def perform(model, action, drawings, fatter) -> bool:
     return model.undo() if kind == "undo" else model.redo()
 
 
-@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large, HealthCheck.large_base_example,
-                                                                  HealthCheck.function_scoped_fixture])
+@settings(max_examples=3, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],  # shrinking 200
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,  # actions takes minutes
+                                 HealthCheck.large_base_example, HealthCheck.function_scoped_fixture])
 @given(actions=st.lists(ACTIONS, min_size=200, max_size=200))
 def test_undo_and_redo_restore_every_document_exactly(drawings, fatter, actions):
     initial = character(drawings)
-    model = Model(initial, **FAST)
+    model = Model(initial, **REFINED)
     done = [initial.copy()]  # the documents the undo stack leads back through, deep-copied
     undone = []
     for action in actions:
@@ -566,18 +572,19 @@ def test_undo_and_redo_restore_every_document_exactly(drawings, fatter, actions)
             done.append(model.document.copy())
             undone.clear()
         assert model.document == done[-1]
-    final = model.document.copy()
     for expected in reversed(done[:-1]):
         assert model.undo()
         assert model.document == expected
     assert not model.undo() and model.document == initial
-    fresh = Model(initial, **FAST)
+    fresh = Model(initial, **REFINED)
     for name, mesh in fresh.parts.items():
         np.testing.assert_allclose(model.parts[name].vertices, mesh.vertices, atol=1e-9)
-    while model.redo():
-        pass
-    assert model.document == final
-    rebuilt = Model(final, **FAST)
+    # redo runs through every change made and then through the undos still pending at the end
+    for expected in done[1:] + undone[::-1]:
+        assert model.redo()
+        assert model.document == expected
+    assert not model.redo()
+    rebuilt = Model(model.document, **REFINED)
     assert list(model.parts) == list(rebuilt.parts)
     for name, mesh in rebuilt.parts.items():
         np.testing.assert_allclose(model.parts[name].vertices, mesh.vertices, atol=1e-9)

@@ -94,30 +94,22 @@ def new_stroke(kind: str, view: str, points: np.ndarray, width: float | None = N
     return Mark(view, points, kind) if width is None else Mark(view, points, kind, width)
 
 
-def changed_parts(old, new) -> tuple[list[str], list[str], list[str]]:
+def changed_parts(old, new) -> tuple[list[str], list[str]]:
     """What an edit from document ``old`` to ``new`` touched, by object identity.
 
     Returns
     -------
     changed : names (in ``new``'s order) of the parts that are new or not the same object; every part when
-        a view changed
-    moved : the subset of ``changed`` whose skeleton (alignment object) is new, or every part when a view
-        changed: the parts other parts' occlusion-aware boundaries can depend on
+        a view is not the same object
     removed : names in ``old`` that ``new`` lacks
     """
-    before = {part.name: part for part in old.parts}
     names = new.part_names
-    if any(old.views[view] is not new.views[view] for view in VIEW_NAMES):
-        return names, names, [name for name in before if name not in set(names)]
-    changed, moved = [], []
-    for part in new.parts:
-        previous = before.get(part.name)
-        if previous is not part:
-            changed.append(part.name)
-            if previous is None or previous.alignment is not part.alignment:
-                moved.append(part.name)
     present = set(names)
-    return changed, moved, [name for name in before if name not in present]
+    removed = [part.name for part in old.parts if part.name not in present]
+    if any(old.views[view] is not new.views[view] for view in VIEW_NAMES):
+        return names, removed
+    before = {part.name: part for part in old.parts}
+    return [part.name for part in new.parts if before.get(part.name) is not part], removed
 
 
 # -- geometry of the edits ------------------------------------------------------------------------

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
-from traitlets import Bool, Enum, Float, HasTraits, Instance, Int, List, TraitError, Unicode, validate
+from traitlets import Bool, Dict, Enum, Float, HasTraits, Instance, Int, List, TraitError, Unicode, validate
 
 from ..config import Resolution
 from ..document import Document, DocumentError, Part, ViewSpec
@@ -36,8 +36,9 @@ TOOLS = ("alignment", "edge", "background", "addition", "erosion", "edit", "eras
 STROKE_KINDS = tuple(STROKE_LISTS)
 #: an error message lists at most this many of a document's problems
 MAX_PROBLEMS = 3
-#: two footprints closer than this (pixels) count as overlapping when deciding which parts to re-run
-OVERLAP_MARGIN_PX = 2.0
+#: two footprints closer than this (pixels) count as overlapping when deciding which parts to re-run: twice
+#: the refinement's outline tolerance (2.5 px, added to both boxes) and slack for its boundaries moving
+OVERLAP_MARGIN_PX = 8.0
 
 
 class Rejected(Exception):
@@ -89,8 +90,10 @@ class Model(HasTraits):
     doc : :class:`~ortho_widgets.document.Document` (copied: the model owns its documents)
     samples, ring : the meshes' resolution (cross-sections along a skeleton, vertices per section)
     refine : run the local refinement (additions, erosions, marks, occlusion)
-    follow_overlaps : with ``refine``, when a part's skeleton changes also re-run the parts whose
-        footprint overlaps it in a view (their occlusion-aware boundaries may depend on it)
+    follow_overlaps : with ``refine``, re-run with a changed part every part connected to it through
+        footprints that overlap in a view (the refinement's occlusion compares the parts it reconstructs
+        together, so this keeps each mesh equal to a full reconstruction's); False re-runs the changed
+        parts only
 
     Every action applies and re-runs the touched parts synchronously, or is rejected with :attr:`error`
     set and nothing changed; inside :meth:`hold` actions apply to :attr:`document` at once and the meshes
@@ -121,6 +124,12 @@ class Model(HasTraits):
     error = Unicode("", read_only=True)
     #: (float) milliseconds the last settled change took, from the call to the new meshes
     last_update_ms = Float(0.0, read_only=True)
+    #: (dict) milliseconds of the last settled change: the reconstruction's steps summed over its runs
+    #: (``"edges"``, ``"skeletons"``, ``"boundaries"``, ``"mesh"``, ``"refine"``, ``"total"``) and ``"model"``,
+    #: what the model added (checks, history, which parts to re-run, the merged mesh)
+    timings = Dict(read_only=True)
+    #: (list of str) the parts the last settled change reconstructed, in document order
+    rerun = List(Unicode(), read_only=True)
     #: (int) increments once per settled change of the document (an action, a hold, an undo or a redo)
     revision = Int(0, read_only=True)
     #: (bool) there is a change to undo
@@ -150,10 +159,10 @@ class Model(HasTraits):
         own = doc.copy()
         edits.freeze(own)
         start = time.perf_counter()
-        result = reconstruct(own, **self._options)
+        meshes, geometry, warnings, timings = self._reconstruct(own, set(own.part_names))
         self._settled = own
-        self._footprints = self._new_footprints(own, result.geometry)
-        self._publish(own, result.parts, result.geometry, result.warnings, start, count=False)
+        self._footprints = self._new_footprints(own, geometry)
+        self._publish(own, meshes, geometry, warnings, timings, start, count=False)
 
     # -- construction -------------------------------------------------------------------------------
     @classmethod
@@ -551,7 +560,7 @@ class Model(HasTraits):
 
     def _check(self, old, new) -> None:
         """Raise :class:`Rejected` with the document's problems in what ``new`` changed."""
-        changed, _, _ = edits.changed_parts(old, new)
+        changed, _ = edits.changed_parts(old, new)
         if len(changed) == len(new.parts) or old.views is not new.views:
             problems = new.validate(allow_outside=True)
         else:  # only the touched parts: a drag stays cheap however many parts there are
@@ -569,20 +578,23 @@ class Model(HasTraits):
         ``commit(base)`` updates the history with the document ``base`` the change leaves, before publishing.
         """
         base = self._settled
-        changed, moved, removed = edits.changed_parts(base, new)
+        changed, removed = edits.changed_parts(base, new)
+        names = new.part_names
         run = set(changed)
-        if self._follow:
-            run |= self._overlapping(moved + removed, self._footprints, exclude=run, names=new.part_names)
+        if self._follow:  # the whole overlap component of what changed, as it was
+            run = self._component(run, [self._footprints[n] for n in changed + removed if n in self._footprints],
+                                  self._footprints, names)
+        timings: dict = {}
         try:
-            meshes, geometry, warnings = self._reconstruct(new, run)
-            footprints = self._new_footprints(new, geometry)
-            if self._follow and moved:
-                more = self._overlapping(moved, footprints, exclude=run, names=new.part_names)
-                if more:
-                    extra = self._reconstruct(new, more)
-                    meshes, geometry, warnings = ({**meshes, **extra[0]}, {**geometry, **extra[1]},
-                                                  warnings + extra[2])
-                    run |= more
+            while True:
+                meshes, geometry, warnings, spent = self._reconstruct(new, run)
+                for step, ms in spent.items():
+                    timings[step] = timings.get(step, 0.0) + ms
+                footprints = self._new_footprints(new, geometry)
+                grown = self._component(run, [footprints[n] for n in run], footprints, names) if self._follow else run
+                if grown == run:
+                    break
+                run = grown  # a part now reaches another component: run the union together
         except Exception as failure:  # noqa: BLE001 - any failure keeps the last good meshes
             if self.document is not base:
                 self._publish_document(base, False)
@@ -591,37 +603,41 @@ class Model(HasTraits):
             return False
         commit(base)
         self._settled = new
-        self._footprints = {name: fp for name, fp in footprints.items() if name in set(new.part_names)}
+        self._footprints = {name: footprints[name] for name in names}
         for name in removed:
             self._part_warnings.pop(name, None)
-        parts = {name: meshes[name] if name in run else self.parts[name] for name in new.part_names}
-        geometry = {name: geometry[name] if name in run else self.geometry[name] for name in new.part_names}
-        self._publish(new, parts, geometry, warnings, start, run=run, select=select)
+        parts = {name: meshes[name] if name in run else self.parts[name] for name in names}
+        geometry = {name: geometry[name] if name in run else self.geometry[name] for name in names}
+        self._publish(new, parts, geometry, warnings, timings, start, run=run, select=select)
         return True
 
-    def _reconstruct(self, doc, names) -> tuple[dict, dict, list]:
-        """(meshes, geometry, warnings) of the parts ``names`` of ``doc`` (nothing to do for none)."""
+    def _reconstruct(self, doc, names) -> tuple[dict, dict, list, dict]:
+        """(meshes, geometry, [(names, warning)], timings) of the parts ``names`` of ``doc``."""
         if not names:
-            return {}, {}, []
+            return {}, {}, [], {}
         ordered = [name for name in doc.part_names if name in names]
         result = reconstruct(doc, parts=ordered, **self._options)
-        return result.parts, result.geometry, [(ordered, message) for message in result.warnings]
+        return result.parts, result.geometry, [(ordered, message) for message in result.warnings], result.timings
 
-    def _publish(self, doc, parts, geometry, warnings, start, *, run=None, select=False, count=True) -> None:
+    def _publish(self, doc, parts, geometry, warnings, timings, start, *, run=None, select=False,
+                 count=True) -> None:
         """Set every trait of a settled change, then notify (each trait once)."""
         names = doc.part_names
         run = set(names) if run is None else run
         self._file_warnings(warnings, run)
         listed = [m for name in names for m in self._part_warnings.get(name, [])]
+        mesh = concatenate(list(parts.values()))
         elapsed = (time.perf_counter() - start) * 1e3
         with self.hold_trait_notifications():
             self._publish_document(doc, select)
             self.set_trait("parts", parts)
             self.set_trait("geometry", geometry)
-            self.set_trait("mesh", concatenate(list(parts.values())))
+            self.set_trait("mesh", mesh)
             self.set_trait("warnings", list(dict.fromkeys(self._view_warnings + listed)))
             self.set_trait("error", "")
             self.set_trait("last_update_ms", elapsed)
+            self.set_trait("timings", {**timings, "model": elapsed - timings.get("total", 0.0)})
+            self.set_trait("rerun", [name for name in names if name in run])
             if count:
                 self.set_trait("revision", self.revision + 1)
             self.set_trait("can_undo", self._history.undo_target() is not None)
@@ -674,20 +690,20 @@ class Model(HasTraits):
             footprints[name] = boxes
         return footprints
 
-    def _overlapping(self, sources, footprints, *, exclude, names) -> set:
-        """Names (not in ``exclude``) whose settled footprint overlaps, in a view, one of the ``sources``'
-        footprints in ``footprints``: the parts whose occlusion may have changed."""
-        found = set()
-        boxes = [footprints[name] for name in sources if name in footprints]
-        for name in names:
-            mine = self._footprints.get(name)
-            if name in exclude or mine is None:
-                continue
-            for box in boxes:
-                if any(_boxes_touch(mine[view], box[view]) for view in VIEW_NAMES):
-                    found.add(name)
-                    break
-        return found
+    @staticmethod
+    def _component(run: set, boxes: list, footprints: dict, names) -> set:
+        """``run`` and every part reachable from ``boxes`` through footprints that overlap in a view.
+
+        The refinement's occlusion and twin tests look at the parts reconstructed together, so a part's
+        mesh is exact only when its whole overlap component is in the batch.
+        """
+        run, frontier = set(run), list(boxes)
+        while frontier:
+            found = [name for name in names if name not in run and name in footprints
+                     and any(_boxes_touch(footprints[name][view], box[view]) for box in frontier for view in VIEW_NAMES)]
+            run.update(found)
+            frontier = [footprints[name] for name in found]
+        return run
 
     # -- internals: strokes ---------------------------------------------------------------------------
     def _id_of(self, stroke, kind: str) -> str:

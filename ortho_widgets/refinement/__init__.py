@@ -1,10 +1,77 @@
-"""The paper's local refinement: addition and erosion strokes, marks, occlusion, Eq. 5."""
+"""The paper's local refinement: addition and erosion strokes, marks, regions, occlusion, Eq. 5.
+
+:func:`~ortho_widgets.reconstruct.reconstruct` calls three hooks, in this order:
+
+* :func:`refine_boundaries` after the base search (Eq. 3): marks, region-based extraction, occlusion,
+  addition strokes, per view (:mod:`.search`);
+* :func:`refine_sections` after the base mesh's semi-axes: Eq. 5 with cubic B-spline sections
+  (:mod:`.fit`, :mod:`.sections`);
+* :func:`refine_meshes` after meshing: erosion strokes deform end caps by Laplacian editing
+  (:mod:`.erosion`), and Eq. 5's residuals go into ``result.fit``.
+
+Method notes: ``docs/notes/refinement.md``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..geometry.cameras import VIEW_NAMES
+from .erosion import cap_samples, erode_caps
+from .fit import contour_residuals, fit_radii
+from .search import refine_view
+from .settings import SETTINGS, RefinementSettings
+
+__all__ = ["SETTINGS", "RefinementSettings", "refine_boundaries", "refine_meshes", "refine_sections"]
 
 
-def refine_boundaries(doc, parts, cameras, fields, skeletons, boundaries) -> list:
-    """Adjust the boundary samples in place from annotations; returns warnings."""
-    return []
+def _widths(vb) -> np.ndarray:
+    """(c,) each part's typical full width in a view (world units; NaN where nothing was found)."""
+    both = vb.world().sum(axis=-1)
+    found = np.isfinite(both).any(axis=1)
+    out = np.full(len(both), np.nan)
+    out[found] = np.nanmedian(both[found], axis=1)
+    return out
 
 
-def refine_meshes(doc, parts, cameras, fields, skeletons, boundaries, result) -> None:
-    """Adjust the part meshes in place (end caps, Eq. 5 fit)."""
+def refine_boundaries(doc, parts, cameras, fields, skeletons, boundaries, *,
+                      settings: RefinementSettings = SETTINGS) -> list:
+    """Refine every part's boundary samples in both views, in place; returns warnings naming the parts.
+
+    ``boundaries[view].distance`` and ``.source`` are updated (see :mod:`.search`).
+    """
+    widths = {view: _widths(boundaries[view]) for view in VIEW_NAMES}
+    capped = np.zeros(skeletons.positions.shape[:2], bool)
+    for index, part in enumerate(parts):
+        if getattr(part, "erosions", None):
+            capped[index] = cap_samples(part, {view: boundaries[view].origins[index] for view in VIEW_NAMES})
+    warnings = []
+    for view in VIEW_NAMES:
+        other = "side" if view == "front" else "front"
+        warnings += refine_view(view, cameras[view], fields[view], parts, boundaries[view],
+                                skeletons.positions, widths[other], capped, settings)
+    return warnings
+
+
+def refine_sections(skeletons, boundaries, cameras, radii, *, floor: float,
+                    settings: RefinementSettings = SETTINGS) -> np.ndarray:
+    """(c, s, 4) semi-axes refined by Eq. 5 from the base mesh's ``radii`` (see :mod:`.fit`)."""
+    return fit_radii(skeletons, boundaries, radii, scale=cameras.front.pixels_per_unit, floor=floor,
+                     settings=settings)
+
+
+def refine_meshes(doc, parts, cameras, fields, skeletons, boundaries, result, *, ring: int,
+                  settings: RefinementSettings = SETTINGS) -> None:
+    """Deform the end caps of parts with erosion strokes and record Eq. 5's residuals, in place.
+
+    ``result.parts`` gets the edited meshes, ``result.warnings`` any problem, and ``result.fit`` the
+    contour residual of every part in each view (pixels, :func:`.fit.contour_residuals`).
+    """
+    meshes = [result.parts[name] for name in skeletons.names]
+    result.fit.update(contour_residuals(skeletons, boundaries, meshes, ring))
+    for index, part in enumerate(parts):
+        if getattr(part, "erosions", None):
+            mesh, warnings = erode_caps(part, index, cameras, skeletons, result.geometry[part.name],
+                                        result.parts[part.name], ring, settings)
+            result.parts[part.name] = mesh
+            result.warnings.extend(warnings)

@@ -95,17 +95,16 @@ def part_segments(part: int, points, depth, *, max_step) -> Segments:
     )
 
 
-def nearer_owner(hits, depth, segments: Segments, *, tolerance: float, margin: float, ignore) -> np.ndarray:
+def nearer_owner(hits, depth, segments: Segments, *, tolerance: float, margin: float) -> np.ndarray:
     """Whether each hit lies on the outline of a part nearer to the camera.
 
     Parameters
     ----------
     hits : (r, 2) float, pixels where rays stopped
     depth : (r,) float, the depth of the skeleton samples the rays start from
-    segments : the other parts' outlines
+    segments : the outlines of the parts that may hide the rays' part (not the part itself, nor its twins)
     tolerance : pixels: a hit this close to a segment lies on it
     margin : world units: nearer means nearer by more than this
-    ignore : (c,) bool, parts whose outlines never hide anything here (the rays' own part, its twins)
 
     Returns
     -------
@@ -117,8 +116,7 @@ def nearer_owner(hits, depth, segments: Segments, *, tolerance: float, margin: f
         return hidden
     lo, hi = hits.min(axis=0) - tolerance, hits.max(axis=0) + tolerance
     useful = (
-        ~ignore[segments.part]
-        & (np.maximum(segments.depth_start, segments.depth_end) > depth.min() + margin)
+        (np.maximum(segments.depth_start, segments.depth_end) > depth.min() + margin)
         & (np.maximum(segments.start, segments.end) >= lo).all(axis=1)
         & (np.minimum(segments.start, segments.end) <= hi).all(axis=1)
     )
@@ -152,18 +150,38 @@ def twins(origins, widths, *, distance_px: float, width_ratio: float) -> np.ndar
     """
     origins = np.asarray(origins, dtype=np.float64)
     c, s = origins.shape[:2]
+    twin = np.zeros((c, c), bool)
     if c < 2 or s < 2:
-        return np.zeros((c, c), bool)
-    a, b = origins[:, :-1], origins[:, 1:]  # (c, s - 1, 2) segments of every skeleton
-    edge = b - a
-    length2 = np.maximum(np.sum(edge * edge, axis=-1), 1e-12)
-    rel = origins[:, :, None, None, :] - a[None, None]  # (p, s, q, s - 1, 2)
-    u = np.clip(np.sum(rel * edge[None, None], axis=-1) / length2[None, None], 0.0, 1.0)
-    gap = rel - u[..., None] * edge[None, None]
-    far = np.sqrt(np.sum(gap * gap, axis=-1).min(axis=-1)).max(axis=1)  # (p, q)
-    close = np.maximum(far, far.T) <= distance_px
+        return twin
     w = np.asarray(widths, dtype=np.float64)
     ratio = np.maximum(w[:, None], w[None, :]) / np.maximum(np.minimum(w[:, None], w[None, :]), 1e-12)
-    twin = close & (ratio <= width_ratio)
-    np.fill_diagonal(twin, False)
+    # cheap test first: the two skeletons' ends coincide (in either order)
+    ends = origins[:, [0, -1]]
+    same = np.linalg.norm(ends[:, None] - ends[None], axis=-1).max(axis=-1)
+    swapped = np.linalg.norm(ends[:, None] - ends[None, :, ::-1], axis=-1).max(axis=-1)
+    candidate = (np.minimum(same, swapped) <= distance_px) & (ratio <= width_ratio)
+    np.fill_diagonal(candidate, False)
+    for p, q in zip(*np.nonzero(np.triu(candidate))):
+        twin[p, q] = twin[q, p] = (
+            max(_farthest(origins[p], origins[q]), _farthest(origins[q], origins[p])) <= distance_px
+        )
     return twin
+
+
+def _farthest(points: np.ndarray, polyline: np.ndarray) -> float:
+    """The largest distance from any of (n, 2) ``points`` to the (m, 2) ``polyline``."""
+    return float(polyline_distance(points, polyline).max())
+
+
+def polyline_distance(points, polyline) -> np.ndarray:
+    """(n,) distance from each of (n, 2) ``points`` to the open (m, 2) ``polyline`` (m >= 1)."""
+    points = np.asarray(points, dtype=np.float64)
+    polyline = np.asarray(polyline, dtype=np.float64)
+    if len(polyline) == 1:
+        return np.linalg.norm(points - polyline[0], axis=1)
+    a, edge = polyline[:-1], np.diff(polyline, axis=0)
+    length2 = np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-12)
+    rel = points[:, None, :] - a[None]
+    u = np.clip(np.einsum("nmj,mj->nm", rel, edge) / length2, 0.0, 1.0)
+    gap = rel - u[..., None] * edge[None]
+    return np.sqrt(np.einsum("nmj,nmj->nm", gap, gap).min(axis=1))

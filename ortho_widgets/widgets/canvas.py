@@ -185,6 +185,8 @@ class ViewCanvas(VBox):
     def perform(self, action: str) -> None:
         """Do ``action`` (a name of :data:`ortho_widgets.widgets.keys.ACTIONS`), from a key or a button."""
         model, state = self.model, self.state
+        if self._drag is not None and not action.startswith(("zoom_", "pan_")):
+            self._release()  # an action during a drag ends the drag first (undo cannot run inside its hold)
         if action in TOOLS:
             self._end_pending()
             if action == "pan":

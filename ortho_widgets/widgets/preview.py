@@ -92,30 +92,35 @@ class Preview3D(VBox):
     def show(self, parts: dict) -> None:
         """Show ``parts`` (name -> ``trimesh.Trimesh``), sending only what changed since the last call.
 
-        Colours follow the order of ``parts``; parts no longer present leave the scene.
+        Colours follow the order of ``parts``; parts no longer present leave the scene. The browser renders
+        once, after every changed part has its positions and normals.
         """
         names = list(parts)
         removed = [name for name in self._parts if name not in parts]
+        if not removed and all(name in self._parts and self._parts[name].source is mesh
+                               for name, mesh in parts.items()):
+            return
         added = []
-        for index, (name, mesh) in enumerate(parts.items()):
-            view = self._parts.get(name)
-            if view is not None and view.source is mesh:
-                continue
-            vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float32)
-            faces = np.ascontiguousarray(mesh.faces, dtype=np.uint32)
-            if view is not None and _same_topology(view, vertices, faces):
-                self._move(view, vertices, mesh)
-            else:
-                view = self._build(name, vertices, faces, mesh, index, view)
-                added.append(name)
-            view.source = mesh
-        for name in removed:
-            del self._parts[name]
-        for index, name in enumerate(names):
-            self._parts[name].material.color = self.theme.part_colour(index)
-        if added or removed:
-            self.scene.children = [*self._fixed, *(self._parts[n].mesh for n in names)]
-        self._highlight()
+        with self.renderer.hold():
+            for index, (name, mesh) in enumerate(parts.items()):
+                view = self._parts.get(name)
+                if view is not None and view.source is mesh:
+                    continue
+                vertices = np.ascontiguousarray(mesh.vertices, dtype=np.float32)
+                faces = np.ascontiguousarray(mesh.faces, dtype=np.uint32)
+                if view is None or not _same_topology(view, vertices, faces):
+                    view = self._build(name, vertices, faces, mesh, index, view)
+                    added.append(name)
+                elif not np.array_equal(vertices, view.position.array):
+                    self._move(view, vertices, mesh)
+                view.source = mesh
+            for name in removed:
+                _close(self._parts.pop(name), everything=True)
+            for index, name in enumerate(names):
+                self._parts[name].material.color = self.theme.part_colour(index)
+            if added or removed:
+                self.scene.children = [*self._fixed, *(self._parts[n].mesh for n in names)]
+            self._highlight()
         if not self._fitted and parts:
             self.fit()
 
@@ -135,10 +140,9 @@ class Preview3D(VBox):
 
     # -- internals ------------------------------------------------------------------------------------
     def _move(self, view: _PartView, vertices: np.ndarray, mesh) -> None:
-        """Same faces: new positions only; the browser recomputes the normals, then renders once."""
-        with self.renderer.hold():
-            view.position.array = vertices
-            view.geometry.exec_three_obj_method("computeVertexNormals")
+        """Same faces: new positions only, and the browser recomputes the normals."""
+        view.position.array = vertices
+        view.geometry.exec_three_obj_method("computeVertexNormals")
         # the kernel-side copy follows without a message, so a reloaded page gets matching normals
         view.normal.array[:] = _normals(mesh)
 
@@ -157,6 +161,7 @@ class Preview3D(VBox):
         else:
             material, mesh_widget = old.material, old.mesh
             mesh_widget.geometry = geometry
+            _close(old, everything=False)
         view = _PartView(mesh_widget, material, geometry, position, normal, faces, mesh)
         self._parts[name] = view
         return view
@@ -173,6 +178,15 @@ class Preview3D(VBox):
         for name, view in self._parts.items():
             view.material.emissive = self.theme.highlight if name == self.selected else "#000000"
             view.mesh.visible = not only or name == self.selected
+
+
+def _close(view: _PartView, *, everything: bool) -> None:
+    """Close the front-end models of a part's geometry (and of its mesh and material with ``everything``)."""
+    widgets = [view.geometry, *view.geometry.attributes.values()]
+    if everything:
+        widgets += [view.mesh, view.material]
+    for widget in widgets:
+        widget.close()
 
 
 def _same_topology(view: _PartView, vertices: np.ndarray, faces: np.ndarray) -> bool:

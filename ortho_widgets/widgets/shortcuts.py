@@ -6,7 +6,8 @@ handles keydown in the capture phase, before the canvas sees it; there the Lumin
 whose target carries the ``data-lm-suppress-shortcuts`` attribute. The matcher tests the target itself first, and
 the command-mode selectors (``.jp-Notebook.jp-mod-commandMode ... :focus``) match the focused canvas, so the
 attribute must be on the canvas element, not on a container. :class:`ShortcutGuard` is a hidden anywidget that
-sets it on every ``<canvas>`` inside its studio (``docs/notes/widgets.md``).
+sets it on every ``<canvas>`` inside its studio, and gives the keyboard focus back to the last canvas after a
+click on one of the studio's buttons, so that the next key goes to the canvas (``docs/notes/widgets.md``).
 """
 
 from __future__ import annotations
@@ -23,12 +24,21 @@ function render({ model, el }) {
       if (!canvas.hasAttribute(attribute)) canvas.setAttribute(attribute, "true");
     }
   };
+  let root = null;
   let observer = null;
+  let lastCanvas = null;
   let frames = 0;
   let stopped = false;
+  const onFocus = (event) => {
+    if (event.target instanceof HTMLCanvasElement && event.target.tabIndex >= 0) lastCanvas = event.target;
+  };
+  // after a toolbar button takes the focus, give it back to the canvas so the next key still acts there
+  const onClick = (event) => {
+    if (lastCanvas !== null && event.target.closest("button") !== null) lastCanvas.focus({ preventScroll: true });
+  };
   const attach = () => {
     if (stopped) return;
-    const root = el.closest(model.get("selector"));
+    root = el.closest(model.get("selector"));
     if (root === null) {
       if (frames++ < 600) requestAnimationFrame(attach);
       return;
@@ -36,11 +46,17 @@ function render({ model, el }) {
     mark(root);
     observer = new MutationObserver(() => mark(root));
     observer.observe(root, { childList: true, subtree: true });
+    root.addEventListener("focusin", onFocus);
+    root.addEventListener("click", onClick);
   };
   attach();
   return () => {
     stopped = true;
     if (observer !== null) observer.disconnect();
+    if (root !== null) {
+      root.removeEventListener("focusin", onFocus);
+      root.removeEventListener("click", onClick);
+    }
   };
 }
 export default { render };

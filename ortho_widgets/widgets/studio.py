@@ -12,8 +12,7 @@ import html
 from pathlib import Path
 
 import trimesh
-from ipywidgets import (HTML, Button, Checkbox, Dropdown, FileUpload, FloatText, HBox, Layout, Select, Text,
-                        VBox)
+from ipywidgets import HTML, Button, Checkbox, Dropdown, FileUpload, FloatText, HBox, Layout, Select, Text, VBox
 
 from ..document import Document, DocumentError
 from ..document.images import decode
@@ -59,9 +58,12 @@ class Studio(VBox):
         self.toolbar = Toolbar(model, self.state, self.perform, preview=self.preview)
         self.status = HTML()
         self.path = Text(value=str(path), description="File", layout=Layout(width="320px"))
-        self.views = HBox([self.front, self.side, self.preview], layout=Layout(align_items="flex-start"))
-        panels = HBox([self._parts_panel(), self._drawings_panel(), self._files_panel()],
-                      layout=Layout(align_items="flex-start"))
+        self.views = HBox([self.front, self.side, self.preview],
+                          layout=Layout(align_items="flex-start", flex_flow="row wrap"))
+        panels = [self._parts_panel(), self._drawings_panel(), self._files_panel()]
+        for panel in panels:
+            panel.layout.margin = "0 24px 0 0"
+        panels = HBox(panels, layout=Layout(align_items="flex-start", flex_flow="row wrap"))
         super().__init__([self.toolbar, self.views, panels, self.status, ShortcutGuard()], **kwargs)
         self.add_class("ortho-studio")
         self.state.observe(self._layout, names="view_mode")
@@ -119,6 +121,7 @@ class Studio(VBox):
     # -- panels ---------------------------------------------------------------------------------------
     def _parts_panel(self) -> VBox:
         model = self.model
+        self._syncing = False
         self.part_list = Select(options=model.document.part_names, value=model.selection, rows=8,
                                 description="Parts", layout=Layout(width="260px"))
         self.part_list.observe(self._pick_part, names="value")
@@ -172,14 +175,19 @@ class Studio(VBox):
 
     # -- reactions ------------------------------------------------------------------------------------
     def _pick_part(self, change) -> None:
-        if change["new"] != self.model.selection:
+        if not self._syncing and change["new"] != self.model.selection:
             self.model.select(change["new"])
 
     def _sync_parts(self, change=None) -> None:
-        names = self.model.document.part_names
-        if list(self.part_list.options) != names:
-            self.part_list.options = names
-        self.part_list.value = self.model.selection
+        """Show the model's parts and selection (new options reset a Select's value: that is not a pick)."""
+        self._syncing = True
+        try:
+            names = self.model.document.part_names
+            if list(self.part_list.options) != names:
+                self.part_list.options = names
+            self.part_list.value = self.model.selection
+        finally:
+            self._syncing = False
 
     def _rename(self) -> None:
         name = self.new_name.value.strip()

@@ -268,14 +268,19 @@ class Lab:
             raise AssertionError(f"kernel could not evaluate {expression!r}:\n{text}")
         return json.loads(text.rsplit("@@", 1)[1])
 
-    def wait_kernel(self, expression: str, predicate, *, timeout: float = 20, setup: str = ""):
-        """Evaluate ``expression`` in the kernel until ``predicate(value)`` holds; returns the value."""
+    def poll_kernel(self, expression: str, predicate, *, timeout: float = 20, setup: str = ""):
+        """Evaluate ``expression`` in the kernel until ``predicate(value)`` holds or ``timeout`` s pass; returns
+        the last value (events from the page reach the kernel a moment after the page sends them)."""
         deadline = time.monotonic() + timeout
         while True:
             value = self.kernel_eval(expression, setup)
             if predicate(value) or time.monotonic() > deadline:
-                break
+                return value
             time.sleep(0.2)
+
+    def wait_kernel(self, expression: str, predicate, *, timeout: float = 20, setup: str = ""):
+        """Like :meth:`poll_kernel`, and fail if ``predicate`` still does not hold."""
+        value = self.poll_kernel(expression, predicate, timeout=timeout, setup=setup)
         assert predicate(value), f"{expression} = {value!r} after {timeout} s"
         return value
 

@@ -1,0 +1,491 @@
+"""End caps: an erosion stroke deforms the nearest cap of its part by Laplacian surface editing.
+
+The paper ("End-caps of generalized cylinder"): with an erosion annotation, "the end-caps surfaces will
+be deformed with Laplacian-based editing according to the annotation's shape. Otherwise, surfaces at
+the ends of the generalized cylinder are planes." The stroke is the outline the cap should have in the
+stroke's view: a dome beyond a skeleton that stops short of a rounded tip, a bevelled or flattened end,
+a cut into the tube.
+
+1. **Profile.** The stroke is expressed in the cap's frame: lateral ``x`` along the view's measured
+   direction m (the image perpendicular of the skeleton) and height ``h`` along the outward tangent u,
+   from the skeleton's end. It is split where it crosses the axis (its highest crossing) into a right
+   half (x > 0) and a left half, each resampled by arc length from its rim to the apex.
+2. **Cap grid.** The planar fan cap is replaced by concentric rings, one per resampled profile point,
+   so that the cap has vertices to move.
+3. **Rotational guess.** The view sees only the cap's silhouette at ``m`` and ``-m``. Around the cap,
+   each profile quantity (ring scale, height) is split into its even part, the same in every direction,
+   and its odd part, which tilts the cap along m: ``value(c) = even + odd * c`` with c the vertex's
+   lateral coordinate on the end ring, normalised to [-1, 1]. A dome stays a dome seen from the other
+   view (not a flat fin), a bevel stays a plane. With strokes in both views at one end, the even parts
+   are blended by ``c_front^2`` and ``c_side^2``. The tube rings between the rim and a ring safely below
+   the deepest cut are re-spaced along u so that the rim meets the stroke's ends (a cut into the tube,
+   or a tube extended to the stroke).
+4. **Laplacian surface editing** (Sorkine, Cohen-Or, Lipman, Alexa, Roessl and Seidel, "Laplacian
+   surface editing", SGP 2004), linear form with uniform weights: the vertices of the region of interest
+   (the cap and the re-spaced rings) minimise ``sum |L x - delta|^2`` with delta the Laplacian coordinates
+   of the guess, every vertex outside the region fixed, and the silhouette vertices of each cap ring (the
+   ones extreme along ±m) fixed exactly on the stroke. The guess places silhouette vertices on the
+   stroke only as far as the ring's angles allow; the editing moves them onto it and spreads the
+   correction smoothly over the cap. Vertices outside the region of interest never move.
+
+A result with a flipped or degenerate face falls back to the guess, and a guess with one to the planar
+cap, each with a warning. Points are pixels of their view (x right, y down); geometry in world units.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import trimesh
+from scipy.sparse.linalg import spsolve
+
+from ..base_mesh.sweep import tube_faces
+from ..geometry.cameras import VIEW_NAMES
+from .settings import RefinementSettings
+
+#: below this |sin| between the stroke view's lateral and outward directions the view sees the end end-on
+_END_ON = 0.2
+#: relative area below which a triangle is degenerate (times the squared skeleton length)
+_DEGENERATE = 1e-12
+
+
+# -- topology --------------------------------------------------------------------------------------
+
+
+def cap_faces(start: int, outer: np.ndarray, steps: int, ring: int, *, first: bool) -> np.ndarray:
+    """Faces of a cap grid: ``steps - 1`` new rings inside ``outer`` and a centre vertex.
+
+    Parameters
+    ----------
+    start : index of the cap's first new vertex; its rings follow ring after ring, then the centre
+    outer : (ring,) int, the tube's end ring
+    steps : rings from the rim to the apex (1: a fan of the rim around the centre)
+    ring : vertices per ring
+    first : the cap closes the first end of the tube (its faces turn the other way)
+
+    Returns
+    -------
+    faces : (2 * ring * (steps - 1) + ring, 3) int64, outward for a tube of :func:`tube_faces` order
+    """
+    k = np.arange(ring)
+    rings = [np.asarray(outer)] + [start + j * ring + k for j in range(steps - 1)]
+    centre = start + (steps - 1) * ring
+    faces = []
+    for o, i in zip(rings[:-1], rings[1:]):
+        o1, i1 = np.roll(o, -1), np.roll(i, -1)
+        if first:
+            faces += [np.column_stack((i, o1, o)), np.column_stack((i, i1, o1))]
+        else:
+            faces += [np.column_stack((i, o, o1)), np.column_stack((i, o1, i1))]
+    inner = rings[-1]
+    fan = (np.full(ring, centre), np.roll(inner, -1), inner) if first else (np.full(ring, centre), inner, np.roll(inner, -1))
+    faces.append(np.column_stack(fan))
+    return np.concatenate(faces).astype(np.int64)
+
+
+def capped_tube_faces(samples: int, ring: int, steps_first: int, steps_last: int) -> np.ndarray:
+    """Faces of a tube whose caps are grids of ``steps_first`` and ``steps_last`` rings (1: planar fans).
+
+    Vertex order: the ``samples * ring`` tube vertices, then the first cap's new rings and centre, then
+    the last cap's. With both steps 1 this is :func:`~ortho_widgets.base_mesh.sweep.tube_faces`.
+    """
+    side = tube_faces(samples, ring)[: 2 * ring * (samples - 1)]
+    start = samples * ring
+    first = cap_faces(start, np.arange(ring), steps_first, ring, first=True)
+    start_last = start + (steps_first - 1) * ring + 1
+    last = cap_faces(start_last, (samples - 1) * ring + np.arange(ring), steps_last, ring, first=False)
+    return np.concatenate((side, first, last))
+
+
+# -- the stroke as a profile -----------------------------------------------------------------------
+
+
+def stroke_to_cap_frame(points, camera, origin, lateral, outward):
+    """(n, 2) stroke pixels -> (n, 2) world (x along ``lateral``, h along ``outward``) from ``origin``.
+
+    Returns None when the view sees the end end-on (its heights cannot be read).
+    """
+    mx = camera.directions_to_pixels(lateral[None])[0]
+    ux = camera.directions_to_pixels(outward[None])[0]
+    frame = np.column_stack((mx, ux))
+    if abs(np.linalg.det(frame)) < _END_ON * np.linalg.norm(mx) * np.linalg.norm(ux) or np.linalg.norm(ux) == 0:
+        return None
+    offsets = np.asarray(points, dtype=np.float64) - camera.project(origin[None])[0]
+    return np.linalg.solve(frame, offsets.T).T
+
+
+def _resample(polyline: np.ndarray, count: int) -> np.ndarray:
+    """(m, 2) polyline -> (count, 2) points equally spaced by arc length, ends kept."""
+    step = np.linalg.norm(np.diff(polyline, axis=0), axis=1)
+    arc = np.concatenate(([0.0], np.cumsum(step)))
+    if arc[-1] <= 0:
+        return np.repeat(polyline[:1], count, axis=0)
+    u = np.linspace(0.0, arc[-1], count)
+    return np.column_stack([np.interp(u, arc, polyline[:, i]) for i in range(2)])
+
+
+def half_profiles(xh: np.ndarray):
+    """Split a stroke in the cap frame into its right (x > 0) and left halves, each from rim to apex.
+
+    Parameters
+    ----------
+    xh : (n, 2) float, the stroke as (x, h)
+
+    Returns
+    -------
+    right, left : (m, 2) float polylines of (|x|, h), starting at the rim and ending at the apex (x = 0);
+        a half the stroke does not reach is None. A stroke that never crosses the axis is extended
+        level to it.
+    """
+    x, h = xh[:, 0], xh[:, 1]
+    change = np.flatnonzero(np.sign(x[:-1]) * np.sign(x[1:]) < 0)
+    touch = np.flatnonzero(x == 0)
+    candidates = []  # (h at the crossing, index after which it lies, crossing point)
+    for i in change:
+        w = x[i] / (x[i] - x[i + 1])
+        candidates.append((h[i] + w * (h[i + 1] - h[i]), i))
+    candidates += [(h[i], i) for i in touch]
+    if candidates:
+        h_apex, i = max(candidates)
+        apex = np.array([[0.0, h_apex]])
+        before = np.concatenate((xh[: i + 1][xh[: i + 1, 0] != 0], apex))
+        after = np.concatenate((apex, xh[i + 1 :][xh[i + 1 :, 0] != 0]))[::-1]
+        halves = [piece for piece in (before, after) if len(piece) >= 2]
+    else:  # one side only: from the end farther from the axis, then level to the axis
+        piece = xh if abs(x[0]) >= abs(x[-1]) else xh[::-1]
+        halves = [np.concatenate((piece, [[0.0, piece[-1, 1]]]))]
+    right = left = None
+    for piece in halves:
+        side = np.mean(piece[:-1, 0])
+        piece = np.column_stack((np.abs(piece[:, 0]), piece[:, 1]))
+        if side >= 0:
+            right = piece
+        else:
+            left = piece
+    return right, left
+
+
+# -- the cap ---------------------------------------------------------------------------------------
+
+
+def _uniform_laplacian(faces: np.ndarray, count: int) -> sp.csr_matrix:
+    """(count, count) uniform graph Laplacian ``I - D^-1 A`` of a triangle mesh."""
+    edges = np.concatenate((faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]))
+    edges = np.concatenate((edges, edges[:, ::-1]))
+    adjacency = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(count, count)).tocsr()
+    adjacency.data[:] = 1.0
+    degree = np.asarray(adjacency.sum(axis=1)).ravel()
+    return (sp.identity(count, format="csr") - sp.diags(1.0 / np.maximum(degree, 1.0)) @ adjacency).tocsr()
+
+
+def laplacian_edit(vertices, faces, region, handles, targets) -> np.ndarray:
+    """Linear Laplacian surface editing (Sorkine et al. 2004) with the guess's own differential coordinates.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float, the guess
+    faces : (m, 3) int
+    region : (r,) int, vertices that may move (the region of interest); all others are fixed
+    handles : (h,) int, vertices of the region placed exactly at ``targets``
+    targets : (h, 3) float
+
+    Returns
+    -------
+    vertices : (n, 3) float, edited: minimises ``sum_i |(L x)_i - (L x_guess)_i|^2`` over the region's rows
+        and its fixed one-ring's rows, with the fixed vertices and the handles as hard constraints
+    """
+    vertices = np.asarray(vertices, dtype=np.float64)
+    laplacian = _uniform_laplacian(faces, len(vertices))
+    delta = laplacian @ vertices
+    result = vertices.copy()
+    result[handles] = targets
+    free = np.setdiff1d(region, handles)
+    if not free.size:
+        return result
+    rows = np.unique(np.concatenate((region, laplacian[region].indices)))
+    system = laplacian[rows]
+    fixed = np.ones(len(vertices), bool)
+    fixed[free] = False
+    a = system[:, free]
+    rhs = delta[rows] - system[:, fixed] @ result[fixed]
+    result[free] = spsolve((a.T @ a).tocsc(), a.T @ rhs).reshape(-1, 3)
+    return result
+
+
+def _face_check(vertices, faces, interior, scale) -> bool:
+    """Every face has a real area and faces away from the ``interior`` point (no flip, no fold)."""
+    tri = vertices[faces]
+    normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    area2 = np.linalg.norm(normal, axis=1)
+    outward = np.einsum("ij,ij->i", normal, tri.mean(axis=1) - interior)
+    return bool(np.all(area2 > _DEGENERATE * scale**2) and np.all(outward > 0))
+
+
+class _End:
+    """One end of a part's tube, with the views' strokes expressed as profiles."""
+
+    def __init__(self, which: int, rings: np.ndarray, centres: np.ndarray, tangents: np.ndarray) -> None:
+        self.which = which  # 0: first end, 1: last end
+        self.order = np.arange(len(rings)) if which == 0 else np.arange(len(rings))[::-1]  # rings from the end inward
+        self.origin = centres[self.order[0]]
+        self.outward = -tangents[0] if which == 0 else tangents[-1]
+        self.rim = rings[self.order[0]] - self.origin  # (ring, 3) end ring offsets
+        self.profiles = {}  # view -> (lateral (3,), right (m, 2), left (m, 2))
+
+
+def _blend(end: _End, steps: int):
+    """Ring scales (steps + 1, ring) and heights (steps + 1, ring) of the rotational guess (see the module)."""
+    even_s = np.zeros((steps + 1, len(end.rim)))
+    even_h = np.zeros_like(even_s)
+    odd_s = np.zeros_like(even_s)
+    odd_h = np.zeros_like(even_s)
+    total = np.zeros(len(end.rim))
+    for lateral, right, left in end.profiles.values():
+        along = end.rim @ lateral
+        a_right, a_left = max(along.max(), 1e-12), max(-along.min(), 1e-12)
+        c = np.where(along >= 0, along / a_right, along / a_left)
+        r = _resample(right, steps + 1)
+        l_ = _resample(left, steps + 1)
+        s_r, s_l = r[:, 0] / a_right, l_[:, 0] / a_left
+        weight = np.maximum(c**2, 1e-6)
+        even_s += np.outer(0.5 * (s_r + s_l), weight)
+        even_h += np.outer(0.5 * (r[:, 1] + l_[:, 1]), weight)
+        odd_s += np.outer(0.5 * (s_r - s_l), c)
+        odd_h += np.outer(0.5 * (r[:, 1] - l_[:, 1]), c)
+        total += weight
+    return even_s / total + odd_s, even_h / total + odd_h
+
+
+def _steps(end: _End, spacing: float, settings: RefinementSettings) -> int:
+    longest = max(
+        float(np.sum(np.linalg.norm(np.diff(piece, axis=0), axis=1)))
+        for _, right, left in end.profiles.values()
+        for piece in (right, left)
+    )
+    return int(np.clip(np.ceil(longest / max(spacing, 1e-12)), settings.cap_rings_min, settings.cap_rings_max))
+
+
+def _profiles_of(end: _End, strokes: dict, cameras, lateral_axes: dict, name: str, warnings: list) -> None:
+    """Fill ``end.profiles`` from the strokes chosen for this end (view -> (n, 2) pixels)."""
+    for view, points in strokes.items():
+        lateral = lateral_axes[view]
+        xh = stroke_to_cap_frame(points, cameras[view], end.origin, lateral, end.outward)
+        if xh is None:
+            warnings.append(
+                f"part {name!r}: its erosion stroke in the {view} view is ignored: that view sees the end end-on"
+            )
+            continue
+        right, left = half_profiles(xh)
+        along = end.rim @ lateral
+        apex = (right if right is not None else left)[-1, 1]
+        if right is None:
+            right = np.array([[along.max(), 0.0], [0.0, apex]])
+        if left is None:
+            left = np.array([[-along.min(), 0.0], [0.0, apex]])
+        end.profiles[view] = (lateral, right, left)
+
+
+def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, settings: RefinementSettings):
+    """Deform the caps of one part that its erosion strokes ask for (see the module).
+
+    Parameters
+    ----------
+    part : the document part (its ``erosions``: strokes with ``view`` and ``points`` (n, 2) pixels)
+    index : the part's index in ``skeletons``
+    cameras : the document's cameras
+    skeletons : the sampled skeletons; geometry : the part's :class:`~ortho_widgets.reconstruct.PartGeometry`
+    mesh : the part's base mesh, in :func:`~ortho_widgets.base_mesh.sweep.tube_faces` order
+    ring : vertices per ring
+
+    Returns
+    -------
+    mesh : trimesh.Trimesh, closed and outward (the base mesh when nothing could be done)
+    warnings : messages naming the part
+    """
+    warnings = []
+    centres = geometry.positions
+    samples = len(centres)
+    rings = np.asarray(mesh.vertices[: samples * ring]).reshape(samples, ring, 3)
+    chosen = _strokes_by_end(part, cameras, centres, warnings)
+    ends = []
+    lateral_axes = {view: getattr(skeletons, f"m_{view}")[index] for view in VIEW_NAMES}
+    for which, strokes in enumerate(chosen):
+        if not strokes:
+            ends.append(None)
+            continue
+        end = _End(which, rings, centres, geometry.tangents)
+        sample = end.order[0]
+        _profiles_of(end, strokes, cameras, {v: a[sample] for v, a in lateral_axes.items()}, part.name, warnings)
+        ends.append(end if end.profiles else None)
+    if not any(ends):
+        return mesh, warnings
+    length = float(np.sum(np.linalg.norm(np.diff(centres, axis=0), axis=1)))
+    spacing = length / max(samples - 1, 1)
+    ring_spacing = 2.0 * np.pi * float(np.mean(np.linalg.norm(rings[[0, -1]] - centres[[0, -1], None], axis=-1))) / ring
+    spacing = min(spacing, ring_spacing)
+    steps = [1 if end is None else _steps(end, spacing, settings) for end in ends]
+    faces = capped_tube_faces(samples, ring, steps[0], steps[1])
+    guess = rings.copy()
+    caps, regions, handles, targets = [], [], [], []
+    start = samples * ring
+    for which, end in enumerate(ends):
+        if end is None:
+            caps.append(centres[[0, -1][which]][None])
+            regions.append(None)
+            start += 1
+            continue
+        cap, tube_rings, silhouette = _guess_end(end, guess, steps[which], spacing, settings, part.name, warnings)
+        caps.append(cap)
+        tube = (tube_rings[:, None] * ring + np.arange(ring)[None]).ravel()
+        regions.append(np.concatenate((tube, start + np.arange(len(cap)))))
+        for vertex, target in silhouette:
+            handles.append(start + vertex)
+            targets.append(target)
+        start += len(cap)
+    vertices = np.concatenate([guess.reshape(-1, 3)] + caps)
+    region = np.concatenate([r for r in regions if r is not None])
+    handles = np.asarray(handles, dtype=np.intp)
+    targets = np.asarray(targets, dtype=np.float64).reshape(-1, 3)
+    edited = laplacian_edit(vertices, faces, region, handles, targets)
+    radius = float(np.max(np.linalg.norm(rings - centres[:, None], axis=-1)))
+
+    def sound(candidate) -> bool:
+        # each edited end is star-shaped from a point on its axis well inside the tube
+        return all(
+            _face_check(candidate, faces[np.isin(faces, r).any(axis=1)], end.origin - 2.0 * radius * end.outward, length)
+            for end, r in zip(ends, regions)
+            if end is not None
+        )
+
+    if sound(edited):
+        chosen_vertices = edited
+    elif sound(vertices):
+        chosen_vertices = vertices
+        warnings.append(f"part {part.name!r}: the Laplacian editing of its cap folded a face; kept the unedited cap")
+    else:
+        warnings.append(
+            f"part {part.name!r}: its erosion stroke would fold the cap's surface; the cap is left planar "
+            "(draw the stroke from the part's outline on one side to the other)"
+        )
+        return mesh, warnings
+    return trimesh.Trimesh(chosen_vertices, faces, process=False, validate=False), warnings
+
+
+def nearest_end(points, end_pixels) -> int:
+    """0 or 1: the end of a part nearest an erosion stroke.
+
+    Parameters
+    ----------
+    points : (n, 2) float, the stroke's pixels
+    end_pixels : (2, 2) float, the pixels of the skeleton's first and last samples in the stroke's view
+    """
+    points = np.asarray(points, dtype=np.float64)
+    return int(np.argmin([np.linalg.norm(points - e, axis=1).mean() for e in end_pixels]))
+
+
+def cap_samples(part, origins: dict) -> np.ndarray:
+    """(s,) bool: the skeleton samples of a part that lie inside a cap its erosion strokes redraw.
+
+    A stroke's points, each given to its nearest skeleton sample in the stroke's view, reach from the
+    rim of the cap (the sample nearest the tube side where the stroke starts) to the end; the samples
+    strictly beyond the rim belong to the cap, in both views: the lines there are the cap's outline, and
+    the tube's width there is carried on from the samples before.
+
+    Parameters
+    ----------
+    part : a document part (its ``erosions``)
+    origins : view -> (s, 2) float, the pixels of its skeleton samples in that view
+    """
+    s = len(next(iter(origins.values())))
+    inside = np.zeros(s, bool)
+    for stroke in getattr(part, "erosions", None) or []:
+        points = np.asarray(stroke.points, dtype=np.float64)
+        samples = origins[stroke.view]
+        gap = points[:, None, :] - samples[None]
+        nearest = np.argmin(np.einsum("nsj,nsj->ns", gap, gap), axis=1)
+        if nearest_end(points, samples[[0, -1]]) == 0:
+            inside[: nearest.max()] = True
+        else:
+            inside[nearest.min() + 1 :] = True
+    return inside
+
+
+def smooth_stroke(points, *, spacing: float = 1.0, sigma: float = 2.0) -> np.ndarray:
+    """(n, 2) stroke pixels resampled every ``spacing`` pixels and smoothed with a Gaussian of ``sigma``
+    pixels along its length (ends kept): a hand-drawn stroke's jitter would otherwise fold the cap."""
+    points = np.asarray(points, dtype=np.float64)
+    dense = _resample(points, max(int(np.ceil(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)) / spacing)) + 1, 2))
+    radius = int(np.ceil(3 * sigma / spacing))
+    if len(dense) < 2 * radius + 1:
+        return dense
+    kernel = np.exp(-0.5 * (np.arange(-radius, radius + 1) * spacing / sigma) ** 2)
+    kernel /= kernel.sum()
+    padded = np.concatenate((2 * dense[:1] - dense[radius:0:-1], dense, 2 * dense[-1:] - dense[-2 : -radius - 2 : -1]))
+    return np.column_stack([np.convolve(padded[:, i], kernel, mode="valid") for i in range(2)])
+
+
+def _strokes_by_end(part, cameras, centres, warnings) -> list:
+    """[first end, last end]: view -> the (n, 2) pixels of the longest erosion stroke of that view nearest it."""
+    chosen = [{}, {}]
+    lengths = [{}, {}]
+    for stroke in part.erosions:
+        points = np.asarray(stroke.points, dtype=np.float64)
+        which = nearest_end(points, cameras[stroke.view].project(centres[[0, -1]]))
+        length = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+        if stroke.view in chosen[which]:
+            warnings.append(
+                f"part {part.name!r}: several erosion strokes in the {stroke.view} view at one end; the longest is used"
+            )
+            if length <= lengths[which][stroke.view]:
+                continue
+        chosen[which][stroke.view] = smooth_stroke(points)
+        lengths[which][stroke.view] = length
+    return chosen
+
+
+def _guess_end(end: _End, guess: np.ndarray, steps: int, spacing: float, settings: RefinementSettings,
+               name: str, warnings: list):
+    """Build one end's rotational guess (see the module); re-spaces ``guess``'s tube rings in place.
+
+    Returns
+    -------
+    cap : ((steps - 1) * ring + 1, 3) float, the new rings and the centre
+    tube_rings : ring indices re-spaced (the region of interest in the tube)
+    silhouette : list of (vertex index within ``cap``, (3,) target) handles
+    """
+    ring = len(end.rim)
+    scale, height = _blend(end, steps)
+    rim_height = height[0]
+    heights = np.einsum("irj,j->ir", guess[end.order] - end.origin, end.outward)  # (samples, ring), <= 0
+    needed = max(0.0, -rim_height.min()) + settings.cap_margin_rings * spacing
+    deep = np.flatnonzero(heights.max(axis=1) <= -needed)
+    half = len(end.order) // 2
+    base = int(deep[0]) if deep.size else half
+    if base > half:
+        base = half
+        warnings.append(f"part {name!r}: its erosion stroke cuts deeper than half the part; only that half is edited")
+    base = max(base, 1)
+    floor = heights[base] + 0.25 * spacing
+    rim_height = np.maximum(rim_height, floor)
+    span = np.maximum(heights[0] - heights[base], 1e-12)
+    for i in range(base):
+        new = heights[base] + (heights[i] - heights[base]) * (rim_height - heights[base]) / span
+        guess[end.order[i]] += (new - heights[i])[:, None] * end.outward
+    cap = end.origin + scale[1:-1, :, None] * end.rim[None] + height[1:-1, :, None] * end.outward
+    apex = end.origin + float(np.mean(height[-1])) * end.outward
+    cap = np.concatenate((cap.reshape(-1, 3), apex[None]))
+    silhouette = []
+    for lateral, right, left in end.profiles.values():
+        r = _resample(right, steps + 1)
+        l_ = _resample(left, steps + 1)
+        for j in range(1, steps):
+            block = cap[(j - 1) * ring : j * ring]
+            along = (block - end.origin) @ lateral
+            up = (block - end.origin) @ end.outward
+            for k, x_target, h_target in ((int(np.argmax(along)), r[j, 0], r[j, 1]),
+                                          (int(np.argmin(along)), -l_[j, 0], l_[j, 1])):
+                target = block[k] + (x_target - along[k]) * lateral + (h_target - up[k]) * end.outward
+                silhouette.append(((j - 1) * ring + k, target))
+    if len(end.profiles) == 1:
+        silhouette.append((len(cap) - 1, apex))
+    return cap, end.order[:base], silhouette

@@ -1,0 +1,282 @@
+"""The refined boundary search of one view: Eq. 3 again, with marks, regions and occlusion, then additions.
+
+The base mesh's search (:func:`~ortho_widgets.base_mesh.boundaries.search_view`, the paper's Eq. 3)
+stops every ray at the first line it crosses. Here, part by part, from the part nearest to the camera
+to the farthest:
+
+1. a part with marks in the view searches its own copy of the edges (:mod:`.marks`);
+2. each hit is classified: a stray line inside the part's region (:mod:`.regions`) or the outline of a
+   nearer part (:mod:`.occlusion`) is passed, and the ray marches on (at most
+   ``settings.max_crossings`` times; past an occluder only as far as the part's visible boundary makes
+   plausible). A hit on an edge mark is always kept;
+3. the part's addition strokes replace its boundary where they lie (:mod:`.additions`).
+
+Nearest parts go first so that, when a farther part asks whose outline its ray stopped on, the nearer
+parts' outlines are already their refined ones. Sources are recorded per sample
+(:class:`~ortho_widgets.base_mesh.boundaries.Source`): EDGE, MARK, ADDITION, OCCLUDED (passed an
+occluder and found nothing plausible beyond: interpolated later) or INTERPOLATED.
+
+Pixel ``(x, y)``: x right, y down.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..base_mesh.boundaries import (
+    EdgeField,
+    Source,
+    ViewBoundaries,
+    line_exits,
+    march_to_edges,
+    pixel_values,
+)
+from .additions import apply_additions
+from .marks import part_edges
+from .occlusion import Segments, nearer_owner, part_segments, polyline_distance, twins
+from .regions import RegionMap, region_map
+from .settings import RefinementSettings
+
+#: (px) a resumed march starts this far past the ink it leaves: beyond the reach of the march's own
+#: look-back for a line's centre, so that it cannot find the line it left again
+_PAST_INK = 3.0
+#: (px) ink labels are also read this far before and after a hit (a line centre between two pixels)
+_PROBE = 0.75
+
+
+def _in_view(items, view: str) -> list:
+    return [item for item in (items or []) if item.view == view]
+
+
+def _ink_labels(regions: RegionMap, hits, directions) -> np.ndarray:
+    """(r,) ink labels at (r, 2) hit points; a point between two pixels of its line probes along its ray."""
+    labels = regions.ink_at(hits)
+    missing = np.flatnonzero(labels == 0)
+    if missing.size:
+        labels[missing] = np.maximum(
+            regions.ink_at(hits[missing] - _PROBE * directions[missing]),
+            regions.ink_at(hits[missing] + _PROBE * directions[missing]),
+        )
+    return labels
+
+
+def stray_lines(maps, origins, distance, directions, settings: RefinementSettings):
+    """For each part, which ink components of its edges are stray lines (see :mod:`.regions`).
+
+    Parameters
+    ----------
+    maps : c :class:`RegionMap` (parts sharing the view's edges share one object)
+    origins : (c, s, 2) float, skeleton pixels
+    distance : (c, s, 2) float, first hits along +m and -m (pixels, NaN for none)
+    directions : (c, s, 2) float, unit pixel directions of +m
+
+    Returns
+    -------
+    stray : list of c (n_ink,) bool arrays, per ink label
+    labels : (c, s, 2) int, the ink label of each first hit (0: none)
+    """
+    c, s = origins.shape[:2]
+    stray = [None] * c
+    labels = np.zeros((c, s, 2), np.int64)
+    groups: dict[int, list[int]] = {}
+    for p, regions in enumerate(maps):
+        groups.setdefault(id(regions), []).append(p)
+    sign = np.array([1.0, -1.0])[None, None, :, None]
+    for members in groups.values():
+        regions = maps[members[0]]
+        region = regions.part_regions(
+            origins[members], share=settings.region_share, min_seeds=settings.region_min_seeds
+        )
+        enclosed = regions.enclosed(region)
+        # a line the part's rays meet on both sides of one sample surrounds the skeleton: an outline
+        d = directions[members][:, :, None, :] * sign
+        hits = origins[members][:, :, None, :] + distance[members][..., None] * d
+        found = _ink_labels(regions, hits.reshape(-1, 2), d.reshape(-1, 2)).reshape(len(members), s, 2)
+        both = (found[..., 0] == found[..., 1]) & (found[..., 0] > 0)
+        rows, samples = np.nonzero(both)
+        enclosed[rows, found[rows, samples, 0]] = False
+        for row, p in enumerate(members):
+            stray[p] = enclosed[row]
+            labels[p] = found[row]
+    return stray, labels
+
+
+def _continuation_reach(distance, visible, fallback: float) -> np.ndarray:
+    """(2 s,) the typical boundary distance of each ray's side.
+
+    The larger of the median of its visible distances and ``fallback`` (the other view's half width:
+    the visible samples may be only the part's tapering ends). ``distance`` (2 s,) interleaves the +m and
+    -m rays; ``visible`` (2 s,) marks the accepted first hits.
+    """
+    reach = np.empty(len(distance))
+    for side in (0, 1):
+        seen = distance[side::2][visible[side::2]]
+        reach[side::2] = max(np.median(seen), fallback) if seen.size else fallback
+    return reach
+
+
+def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoundaries, positions,
+                other_widths, capped, settings: RefinementSettings) -> list:
+    """Refine the boundaries of every part in one view, in place (see the module).
+
+    Parameters
+    ----------
+    view : ``"front"`` or ``"side"``
+    camera : the view's camera
+    field : the view's edges
+    parts : the c document parts, in the order of ``boundaries``
+    boundaries : the view's :class:`ViewBoundaries` from the base search; distance and source are updated
+    positions : (c, s, 3) float, skeleton samples (world)
+    other_widths : (c,) float, each part's width in the other view (world units, NaN if unknown)
+    capped : (c, s) bool, samples inside a cap that an erosion stroke redraws
+        (:func:`~ortho_widgets.refinement.erosion.cap_samples`): left to the interpolation
+
+    Returns
+    -------
+    warnings : messages naming the part
+    """
+    vb = boundaries
+    c, s = vb.origins.shape[:2]
+    if c == 0:
+        return []
+    diagonal = float(np.hypot(*field.shape))
+    sign = np.array([1.0, -1.0])
+    rays_o = np.repeat(vb.origins[:, :, None, :], 2, axis=2).reshape(c, 2 * s, 2)
+    rays_d = (vb.directions[:, :, None, :] * sign[None, None, :, None]).reshape(c, 2 * s, 2)
+    depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s)
+    margin = settings.depth_margin_px / camera.pixels_per_unit
+    additions = [[a.points for a in _in_view(getattr(part, "additions", None), view)] for part in parts]
+    caps = [[e.points for e in _in_view(getattr(part, "erosions", None), view)] for part in parts]
+
+    # 1. marks: a part with marks in this view searches its own edges
+    edges = [None] * c
+    for p, part in enumerate(parts):
+        marks = _in_view(getattr(part, "marks", None), view)
+        if marks:
+            edges[p] = part_edges(field, marks)
+            vb.distance[p] = march_to_edges(edges[p].field, rays_o[p], rays_d[p], diagonal).reshape(s, 2)
+    fields = [field if e is None else e.field for e in edges]
+    maps = [region_map(f.mask) for f in fields]
+    stray, labels = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings)
+
+    warnings = []
+    outside = np.array([maps[p].outside_share(vb.origins[p : p + 1])[0] for p in range(c)])
+    for p in np.flatnonzero((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))):
+        warnings.append(
+            f"part {parts[p].name!r}: in the {view} view its skeleton lies mostly outside any closed outline, "
+            "so lines inside it are not told apart from its outline (close the outline with an edge mark)"
+        )
+
+    # 2. occlusion: which parts may hide which (nearer somewhere, overlapping, not twins)
+    twin = twins(vb.origins, other_widths, distance_px=settings.twin_distance_px,
+                 width_ratio=settings.twin_width_ratio)
+    points = vb.points()
+    extent = np.concatenate((points.reshape(c, -1, 2), vb.origins), axis=1)
+    lo = np.nanmin(extent, axis=1) - settings.outline_tolerance_px
+    hi = np.nanmax(extent, axis=1) + settings.outline_tolerance_px
+    overlap = (lo[:, None] <= hi[None]).all(axis=-1) & (hi[:, None] >= lo[None]).all(axis=-1)
+    occluders = (depth.max(axis=1)[None, :] > depth.min(axis=1)[:, None] + margin) & overlap & ~twin
+    np.fill_diagonal(occluders, False)
+    max_step = 3.0 * np.linalg.norm(np.diff(vb.origins, axis=1), axis=-1) + 3.0  # (c, s - 1)
+    segments: dict[int, Segments] = {}
+
+    def outline(q: int) -> Segments:
+        if q not in segments:
+            segments[q] = part_segments(q, points[q], depth[q], max_step=max_step[q])
+        return segments[q]
+
+    # 3. nearest part first; a part with nothing to pass and no strokes keeps its first hits
+    first_stray = [stray[p][labels[p]].any() for p in range(c)]
+    for p in np.argsort(-depth.mean(axis=1), kind="stable"):
+        if not (first_stray[p] or occluders[p].any() or edges[p] is not None or additions[p] or caps[p]
+                or capped[p].any()):
+            continue
+        others = Segments.concatenate(outline(q) for q in np.flatnonzero(occluders[p]))
+        estimate = 0.5 * other_widths[p] * camera.pixels_per_unit
+        distance, passed = _march_part(
+            fields[p], maps[p], stray[p], None if edges[p] is None else edges[p].marked,
+            rays_o[p], rays_d[p], vb.distance[p].reshape(-1).copy(), np.repeat(depth[p], 2), others,
+            settings, margin=margin, diagonal=diagonal,
+            estimate=estimate if np.isfinite(estimate) else diagonal,
+        )
+        if caps[p]:
+            # a line under the part's own erosion stroke is its cap's outline, not its side: the width
+            # there comes from the samples before the cap
+            hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
+            on_cap = np.min([polyline_distance(hits, stroke) for stroke in caps[p]], axis=0)
+            distance[on_cap <= settings.outline_tolerance_px] = np.nan
+        distance[np.repeat(capped[p], 2)] = np.nan
+        source = np.where(np.isfinite(distance), Source.EDGE, np.where(passed, Source.OCCLUDED, Source.INTERPOLATED))
+        if edges[p] is not None:
+            hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
+            on_mark, inside = pixel_values(edges[p].marked, hits)
+            source[np.isfinite(distance) & on_mark & inside] = Source.MARK
+        vb.distance[p] = distance.reshape(s, 2)
+        vb.source[p] = source.reshape(s, 2).astype(np.int8)
+        occluded = np.mean(source == Source.OCCLUDED)
+        if occluded > 0.5:
+            warnings.append(
+                f"part {parts[p].name!r}: {occluded:.0%} of its {view} boundary is hidden behind nearer parts; "
+                "interpolated (draw the hidden outline as an addition stroke)"
+            )
+        # 4. additions
+        if additions[p]:
+            apply_additions(additions[p], vb.origins[p], vb.directions[p], vb.distance[p], vb.source[p],
+                            window=settings.addition_window)
+        points[p] = vb.origins[p][:, None] + sign[None, :, None] * vb.distance[p][..., None] * vb.directions[p][:, None]
+        segments.pop(p, None)
+    return warnings
+
+
+def _march_part(field, regions, stray, marked, origins, directions, distance, depth, others: Segments,
+                settings: RefinementSettings, *, margin: float, diagonal: float, estimate: float):
+    """March one part's rays on past ignored lines.
+
+    Parameters
+    ----------
+    field, regions, stray, marked : the part's edges, their :class:`RegionMap`, its stray-line flags per ink
+        label and its edge-mark pixels (or None)
+    origins, directions : (r, 2) float, the part's rays; distance : (r,) float, their first hits
+    depth : (r,) float, the depth of each ray's skeleton sample
+    others : the outlines of the parts that may hide this one
+    estimate : pixels, the part's half width in the other view (the past-occluder search goes
+        ``settings.occluded_reach`` times as far as the larger of this and the visible distances)
+
+    Returns
+    -------
+    distance : (r,) float, the accepted hits (NaN: none); passed : (r,) bool, rays that passed an occluder
+    """
+    passed = np.zeros(len(distance), bool)
+    reach = None
+    pending = np.isfinite(distance)
+    for crossing in range(settings.max_crossings + 1):
+        ray = np.flatnonzero(pending)
+        if not ray.size:
+            break
+        hits = origins[ray] + distance[ray, None] * directions[ray]
+        skip = stray[_ink_labels(regions, hits, directions[ray])]
+        hidden = np.zeros(len(ray), bool)
+        if len(others):
+            hidden = nearer_owner(hits, depth[ray], others, tolerance=settings.outline_tolerance_px,
+                                  margin=margin)
+        skip |= hidden
+        if marked is not None:
+            on_mark, inside = pixel_values(marked, hits)
+            skip &= ~(on_mark & inside)
+        go = ray[skip]
+        pending[:] = False
+        if not go.size:
+            break
+        if reach is None and hidden.any():
+            visible = np.isfinite(distance)
+            visible[go] = False
+            reach = settings.occluded_reach * _continuation_reach(distance, visible, estimate)
+        passed[ray[hidden & skip]] = True
+        if crossing == settings.max_crossings:
+            distance[go] = np.nan
+            break
+        start = line_exits(field, origins[go], directions[go], distance[go]) + _PAST_INK
+        limit = np.where(passed[go], reach[go], diagonal) if reach is not None else diagonal
+        distance[go] = march_to_edges(field, origins[go], directions[go], limit, start)
+        pending[go] = np.isfinite(distance[go])
+    return distance, passed

@@ -1,0 +1,60 @@
+"""Quality regression on three hand-annotated benchmark cases (``benchmarks/cases/``, ``docs/quality.md``).
+
+Each case is reconstructed from its documents and compared with its ground-truth mesh by the same code that
+writes ``docs/quality.md`` (``benchmarks/quality.py``). The floors sit just under what that benchmark measured,
+so a change that makes the models worse fails here; one that makes them better should raise the floors.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import pytest
+
+from ortho_widgets.document import Document
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+sys.path.insert(0, str(BENCHMARKS))
+import quality  # noqa: E402
+
+#: (case, document) -> floors: silhouette IoU front, side, volume IoU, and a ceiling on Chamfer distance;
+#: a smooth human in T-pose, a smooth quadruped, a low-poly toy (not closed: voxel volume IoU)
+FLOORS = {
+    ("human_man", "doc.json"): {"front": 0.955, "side": 0.855, "volume": 0.77, "chamfer": 0.0055},
+    ("spot", "doc.json"): {"front": 0.92, "side": 0.925, "volume": 0.79, "chamfer": 0.0125},
+    ("platformer", "doc.json"): {"front": 0.85, "side": 0.735, "volume": 0.50, "chamfer": 0.020},
+}
+REFINE = {"doc.json": False, "doc_refined.json": True}
+
+
+@pytest.mark.parametrize(("case", "document"), sorted(FLOORS), ids=lambda v: str(v))
+def test_quality_stays_above_its_floor(case, document):
+    floors = FLOORS[(case, document)]
+    doc = Document.load(BENCHMARKS / "cases" / case / document)
+    score, result, targets = quality.score(doc, quality.load_truth(case), refine=REFINE[document], repeat=1)
+    assert set(result.parts) == set(doc.part_names)
+    assert all(mesh.is_volume for mesh in result.parts.values())
+    assert score.silhouette["front"] >= floors["front"]
+    assert score.silhouette["side"] >= floors["side"]
+    assert score.volume >= floors["volume"]
+    assert score.chamfer <= floors["chamfer"]
+
+
+def test_cases_are_complete_and_credited():
+    names = quality.case_names()
+    assert len(names) >= 8
+    for name in names:
+        folder = BENCHMARKS / "cases" / name
+        for file in ("doc.json", "doc_refined.json", "front.png", "side.png", "truth.ply", "SOURCES.md"):
+            assert (folder / file).is_file(), f"{name}: {file} missing"
+        source = quality.case_source(name)
+        assert source.get("licence") and source.get("credit"), f"{name}: SOURCES.md lacks licence or credit"
+        base = Document.load(folder / "doc.json")
+        refined = Document.load(folder / "doc_refined.json")
+        # the refined document adds strokes to the same parts and skeletons
+        assert base.part_names == refined.part_names
+        for a, b in zip(base.parts, refined.parts, strict=True):
+            for view in ("front", "side"):
+                assert (a.alignment[view] == b.alignment[view]).all()
+        assert quality.count_strokes(refined) > quality.count_strokes(base)

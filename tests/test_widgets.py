@@ -1,0 +1,663 @@
+"""The widgets without a browser: ipycanvas messages fed to the canvases' handler, what each layer draws, the
+3D preview's buffers, the studio's actions and files, and the bytes an update sends to the front end."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+
+import comm
+import cv2
+import ipycanvas
+import numpy as np
+import pytest
+import trimesh
+from comm.base_comm import BaseComm
+from jupyter_client.session import Session
+
+from ortho_widgets.data import sample_document
+from ortho_widgets.document import Document
+from ortho_widgets.model import Model
+from ortho_widgets.widgets import ACTIONS, LAYERS, Preview3D, Studio, UIState, ViewCanvas, action_for
+from ortho_widgets.widgets.canvas import DOUBLE_CLICK_S
+from ortho_widgets.widgets.shortcuts import ShortcutGuard
+from ortho_widgets.widgets.theme import THEME
+
+#: the sample's torso key point 1 in the front view (the sample's 560 x 560 drawing shows at zoom 1)
+TORSO_1 = (280.0, 254.8)
+
+
+class Recorder:
+    """Every comm message the widgets send, with its size on the wire (the kernel's session framing)."""
+
+    def __init__(self) -> None:
+        self.messages = []  # (comm_id, msg_type, data, buffers)
+        self._session = Session(key=b"a-signing-key-as-long-as-a-real-one")
+
+    def publish(self, comm_id, msg_type, data, metadata, buffers) -> None:
+        self.messages.append((comm_id, msg_type, data or {}, [bytes(b) for b in (buffers or [])]))
+
+    def clear(self) -> None:
+        self.messages.clear()
+
+    def wire_bytes(self, messages=None) -> int:
+        """Bytes of the messages as the kernel sends them: signed JSON frames plus the binary buffers."""
+        total = 0
+        for comm_id, msg_type, data, buffers in self.messages if messages is None else messages:
+            msg = self._session.msg(msg_type, content={"comm_id": comm_id, "data": data})
+            frames = self._session.serialize(msg)
+            total += sum(len(f) for f in frames[1:]) + sum(len(b) for b in buffers)  # frames[0] is the delimiter
+        return total
+
+    def to(self, widget) -> list:
+        """The messages sent to one widget's model."""
+        return [m for m in self.messages if m[0] == widget.model_id]
+
+    def canvas_commands(self) -> list:
+        """The ipycanvas draw commands sent, decoded: [(command name, args), ...] in order."""
+        names = ipycanvas.canvas._CMD_LIST
+        found = []
+        manager = ipycanvas.canvas._CANVAS_MANAGER.model_id
+        for comm_id, _, _, buffers in self.messages:
+            if comm_id != manager or not buffers:
+                continue
+            commands = json.loads(buffers[0].decode("utf-8"))
+            if commands and isinstance(commands[0], int):
+                commands = [commands]
+            found += [(names[c[0]], c[1] if len(c) > 1 else []) for c in commands]
+        return found
+
+
+@pytest.fixture
+def wire(monkeypatch):
+    """Record what every widget made in the test sends (and what the shared ipycanvas manager sends)."""
+    recorder = Recorder()
+
+    class RecordingComm(BaseComm):
+        def publish_msg(self, msg_type, data=None, metadata=None, buffers=None, **keys):
+            recorder.publish(self.comm_id, msg_type, data, metadata, buffers)
+
+    monkeypatch.setattr(comm, "create_comm", lambda *args, **kwargs: RecordingComm(*args, **kwargs))
+    manager = ipycanvas.canvas._CANVAS_MANAGER
+    monkeypatch.setattr(manager.comm, "publish_msg",
+                        lambda msg_type, data=None, metadata=None, buffers=None, **keys:
+                        recorder.publish(manager.comm.comm_id, msg_type, data, metadata, buffers))
+    return recorder
+
+
+@pytest.fixture(scope="module")
+def doc():
+    return sample_document()
+
+
+@pytest.fixture
+def model(doc):
+    return Model(doc)
+
+
+@pytest.fixture
+def pair(model):
+    """The front and side canvases of one model, sharing a UIState."""
+    state = UIState()
+    return ViewCanvas(model, "front", state=state), ViewCanvas(model, "side", state=state)
+
+
+def click(canvas, x, y):
+    canvas.handle_event({"event": "mouse_down", "x": x, "y": y})
+    canvas.handle_event({"event": "mouse_up", "x": x, "y": y})
+
+
+def drag(canvas, start, end, steps=4):
+    canvas.handle_event({"event": "mouse_down", "x": start[0], "y": start[1]})
+    for t in np.linspace(0.0, 1.0, steps + 1)[1:]:
+        x, y = (1 - t) * np.array(start) + t * np.array(end)
+        canvas.handle_event({"event": "mouse_move", "x": float(x), "y": float(y)})
+    canvas.handle_event({"event": "mouse_up", "x": end[0], "y": end[1]})
+
+
+def key(canvas, name, shift=False):
+    canvas.handle_event({"event": "key_down", "key": name, "shift_key": shift, "ctrl_key": False, "meta_key": False})
+
+
+def shapes(canvas, layer, prefix):
+    return [s for s in canvas.scene(layer) if s.tag.startswith(prefix)]
+
+
+# -- keys ---------------------------------------------------------------------------------------------------
+def test_keys_of_the_paper_and_their_tooltips():
+    assert action_for("z") == "undo" and action_for("Z", shift=True) == "redo" and action_for("y") == "redo"
+    assert action_for("s") == "save" and action_for("l") == "load"
+    assert action_for("b") == "addition" and action_for("B", shift=True) == "addition" and action_for("e") == "erosion"
+    assert action_for("Delete") == "delete" and action_for("Enter") == "finish"
+    assert action_for("z", ctrl=True) == "undo" and action_for("b", ctrl=True) is None
+    assert action_for("q") is None and action_for("") is None
+    assert ACTIONS["redo"].tooltip == "Redo (Y or Shift+Z)"
+    assert "(B)" in ACTIONS["addition"].tooltip and "(E)" in ACTIONS["erosion"].tooltip
+
+
+# -- tools: alignment, strokes, marks ------------------------------------------------------------------------
+def test_a_click_in_alignment_mode_adds_a_key_point_at_that_pixel(pair, model):
+    front, _ = pair
+    assert model.tool == "alignment" and front.zoom == 1.0
+    click(front, 100.0, 120.0)
+    click(front, 104.0, 200.0)
+    assert front.state.pending.view == "front"
+    assert front.state.pending.points == ((100.0, 120.0), (104.0, 200.0))
+    assert len(shapes(front, "overlay", "pending:points")[0].points) == 2
+
+
+def test_clicks_map_through_zoom_and_pan(pair):
+    front, _ = pair
+    front.perform("zoom_in")
+    front.perform("pan_left")
+    x, y = front.to_image(200.0, 300.0)
+    click(front, 200.0, 300.0)
+    assert front.state.pending.points == ((pytest.approx(x), pytest.approx(y)),)
+    assert front.to_canvas(x, y) == pytest.approx((200.0, 300.0))
+    assert (x, y) != pytest.approx((200.0, 300.0))
+
+
+def test_enter_ends_the_stroke_and_a_part_appears_in_both_views(pair, model):
+    front, side = pair
+    before = model.document.part_names
+    for point in [(100.0, 120.0), (104.0, 160.0), (108.0, 200.0)]:
+        click(front, *point)
+    key(front, "Enter")
+    (name,) = [n for n in model.document.part_names if n not in before]
+    assert model.selection == name and front.state.pending is None
+    part = model.document.part(name)
+    np.testing.assert_allclose(part.alignment["front"], [(100, 120), (104, 160), (108, 200)])
+    np.testing.assert_allclose(part.alignment["side"][:, 1], [120, 160, 200])  # generated on the same rows
+    assert shapes(front, "annotations", f"alignment:{name}") and shapes(side, "annotations", f"alignment:{name}")
+
+
+def test_a_double_click_ends_the_stroke(model):
+    now = [0.0]
+    front = ViewCanvas(model, "front", clock=lambda: now[0])
+    click(front, 100.0, 120.0)
+    now[0] += 1.0
+    click(front, 104.0, 200.0)
+    now[0] += DOUBLE_CLICK_S / 2
+    click(front, 104.5, 200.5)
+    assert front.state.pending is None
+    assert model.document.part(model.selection).alignment["front"].shape == (2, 2)
+
+
+def test_a_stroke_with_one_point_does_not_end(pair, model):
+    front, _ = pair
+    click(front, 100.0, 120.0)
+    key(front, "Enter")
+    assert front.state.pending is not None and "at least 2 points" in front.state.message
+    key(front, "z")  # while drawing, Z takes back the last point
+    assert front.state.pending.points == ()
+    key(front, "Escape")
+    assert front.state.pending is None
+
+
+def test_b_and_e_switch_tools_and_draw_strokes_of_the_selected_part(pair, model):
+    front, side = pair
+    model.select("torso")
+    key(front, "b")
+    assert model.tool == "addition"
+    for point in [(250.0, 180.0), (246.0, 250.0), (250.0, 320.0)]:
+        click(side, *point)
+    key(side, "Enter")
+    (stroke,) = model.strokes("torso")
+    assert (stroke.kind, stroke.view) == ("addition", "side")
+    assert shapes(side, "annotations", f"addition:{stroke.id}")[0].colour == THEME.kinds["addition"]
+    assert not shapes(front, "annotations", f"addition:{stroke.id}")
+    key(side, "E", shift=True)
+    assert model.tool == "erosion"
+    key(front, "a")
+    assert model.tool == "alignment"
+
+
+def test_a_stroke_needs_a_selected_part(pair, model):
+    front, _ = pair
+    model.select(None)
+    front.perform("erosion")
+    click(front, 250.0, 150.0)
+    click(front, 270.0, 140.0)
+    key(front, "Enter")
+    assert model.strokes() == [] and "select the part" in front.state.message
+
+
+def test_edge_and_background_marks_are_dragged(pair, model):
+    front, _ = pair
+    model.select("arm_r")
+    front.perform("edge")
+    drag(front, (200.0, 200.0), (180.0, 260.0))
+    front.perform("background")
+    drag(front, (160.0, 300.0), (170.0, 330.0))
+    kinds = [(ref.kind, ref.view, ref.width) for ref in model.strokes("arm_r")]
+    assert kinds == [("edge", "front", 6.0), ("background", "front", 6.0)]
+    mark = model.strokes("arm_r")[0]
+    np.testing.assert_allclose(mark.points[[0, -1]], [(200, 200), (180, 260)])
+    drawn = shapes(front, "annotations", f"edge:{mark.id}")[0]
+    assert drawn.image_px and drawn.width == 6.0 and drawn.colour == THEME.kinds["edge"]
+
+
+# -- edit, eraser, delete, undo -------------------------------------------------------------------------------
+def test_a_drag_with_the_lock_on_keeps_the_row_and_z_undoes_it(pair, model):
+    front, side = pair
+    before = model.document
+    revision = model.revision
+    front.perform("edit")
+    assert model.lock
+    drag(front, TORSO_1, (TORSO_1[0] + 15.0, TORSO_1[1] + 20.0))
+    torso = model.document.part("torso")
+    np.testing.assert_allclose(torso.alignment["front"][1], (TORSO_1[0] + 15.0, TORSO_1[1]))
+    np.testing.assert_allclose(torso.alignment["side"], before.part("torso").alignment["side"])
+    assert model.revision == revision + 1 and model.can_undo  # one settled change, one undo step
+    assert model.selection == "torso" and front.state.focus == ("torso", 1)
+    key(front, "z")
+    assert model.document is before
+    key(side, "Z", shift=True)
+    np.testing.assert_allclose(model.document.part("torso").alignment["front"][1], (TORSO_1[0] + 15.0, TORSO_1[1]))
+
+
+def test_a_drag_without_the_lock_moves_the_row_in_both_views(pair, model):
+    front, side = pair
+    front.perform("edit")
+    key(front, "k")
+    assert not model.lock
+    drag(front, TORSO_1, (TORSO_1[0], TORSO_1[1] - 10.0))
+    torso = model.document.part("torso")
+    assert torso.alignment["front"][1, 1] == pytest.approx(TORSO_1[1] - 10.0)
+    assert torso.alignment["side"][1, 1] == pytest.approx(TORSO_1[1] - 10.0)
+
+
+def test_dragging_a_stroke_vertex_with_the_lock_keeps_its_row(pair, model):
+    front, _ = pair
+    stroke_id = model.add_stroke("torso", "addition", "front", [(240, 180), (236, 250), (240, 320)])
+    front.perform("edit")
+    drag(front, (236.0, 250.0), (226.0, 262.0))
+    np.testing.assert_allclose(model.stroke(stroke_id).points[1], (226.0, 250.0))
+    assert model.selected_stroke == stroke_id
+
+
+def test_edit_clicks_select_strokes_and_parts_and_delete_removes_the_selection(pair, model):
+    front, _ = pair
+    stroke_id = model.add_stroke("arm_l", "erosion", "front", [(395, 330), (415, 335), (425, 320)])
+    front.perform("edit")
+    click(front, 405.0, 332.5)  # on the stroke, between two vertices
+    assert model.selected_stroke == stroke_id and model.selection == "arm_l"
+    assert shapes(front, "annotations", f"selected:{stroke_id}")
+    key(front, "Delete")
+    assert model.strokes() == [] and "arm_l" in model.document.part_names
+    click(front, 363.0, 215.0)  # on the arm's skeleton
+    assert model.selection == "arm_l" and model.selected_stroke is None
+    key(front, "Backspace")
+    assert "arm_l" not in model.document.part_names
+    click(front, 20.0, 20.0)
+    assert model.selection is None
+
+
+def test_the_eraser_deletes_the_clicked_stroke(pair, model):
+    front, side = pair
+    stroke_id = model.add_stroke("leg_r", "addition", "side", [(270, 320), (265, 400), (268, 480)])
+    front.perform("eraser")
+    click(side, 267.0, 360.0)
+    assert stroke_id not in [ref.id for ref in model.strokes()]
+    click(side, 5.0, 5.0)
+    assert "no stroke" in side.state.message
+
+
+def test_relocate_and_mirror_from_keys_and_actions(pair, model):
+    front, _ = pair
+    stroke_id = model.add_stroke("arm_r", "addition", "front", [(200, 190), (170, 250), (140, 310)])
+    model.select(stroke=stroke_id)
+    key(front, "r")
+    assert model.stroke(stroke_id).view == "side"
+    model.select("arm_r")
+    front.perform("mirror")
+    assert model.selection == "arm_l_2" or model.selection.startswith("arm_l")
+
+
+# -- what is drawn ----------------------------------------------------------------------------------------------
+def test_strokes_are_coloured_by_kind(pair, model):
+    front, _ = pair
+    ids = {kind: model.add_stroke("torso", kind, "front", [(230, 200), (228, 260), (231, 320)])
+           for kind in ("addition", "erosion", "edge", "background")}
+    for kind, stroke_id in ids.items():
+        assert shapes(front, "annotations", f"{kind}:{stroke_id}")[0].colour == THEME.kinds[kind]
+    assert shapes(front, "annotations", "alignment:torso")[0].colour == THEME.kinds["alignment"] == "#1f6feb"
+
+
+def test_the_cursor_row_is_a_guide_in_both_canvases(pair, model):
+    front, side = pair
+    front.handle_event({"event": "mouse_move", "x": 100.0, "y": 222.0})
+    expected = model.document.cameras.epipolar_row("front", [(100.0, 222.0)])[0]
+    (guide,) = shapes(side, "overlay", "guide:cursor")
+    np.testing.assert_allclose(guide.points[:, 1], expected)
+    assert shapes(front, "overlay", "cursor")
+    assert not shapes(side, "overlay", "cursor")
+    front.handle_event({"event": "mouse_out", "x": -1.0, "y": 222.0})
+    assert not shapes(side, "overlay", "guide:cursor")
+
+
+def test_the_selected_key_point_row_is_a_guide_in_both_canvases(pair, model):
+    front, side = pair
+    front.perform("edit")
+    click(front, *TORSO_1)
+    for canvas in pair:
+        (guide,) = shapes(canvas, "overlay", "guide:focus")
+        np.testing.assert_allclose(guide.points[:, 1], TORSO_1[1])
+
+
+def test_a_pending_stroke_shows_its_rows_in_the_other_view(pair):
+    front, side = pair
+    click(front, 100.0, 120.0)
+    click(front, 104.0, 200.0)
+    rows = sorted(s.points[0, 1] for s in shapes(side, "overlay", "guide:pending"))
+    assert rows == pytest.approx([120.0, 200.0])
+
+
+def test_render_modes_change_how_annotations_are_drawn(pair, model):
+    front, _ = pair
+    (segments,) = shapes(front, "annotations", "alignment:torso")
+    assert len(segments.points) == 3
+    front.state.render_mode = "curves"
+    (curve,) = shapes(front, "annotations", "alignment:torso")
+    assert len(curve.points) > 3
+    np.testing.assert_allclose(curve.points[[0, -1]], segments.points[[0, -1]])
+    assert not shapes(front, "annotations", "cylinder:")
+    front.state.render_mode = "cylinders"
+    cylinders = {s.tag: s for s in shapes(front, "annotations", "cylinder:")}
+    assert set(cylinders) == {f"cylinder:{name}" for name in model.document.part_names}
+    torso = cylinders["cylinder:torso"]
+    assert torso.kind == "polygons" and torso.colour == THEME.part_colour(1)
+    # the torso's outline encloses its skeleton
+    inside = cv2.pointPolygonTest(torso.points[: torso.counts[0]].reshape(-1, 1, 2), TORSO_1, False)
+    assert inside > 0
+
+
+def test_selected_only_shows_one_part(pair, model):
+    front, _ = pair
+    model.select("head")
+    full_outline = shapes(front, "outline", "outline")[0]
+    front.state.selected_only = True
+    tags = {s.tag.split(":")[0] + ":" + s.tag.split(":")[1] for s in front.scene("annotations")}
+    assert tags == {"alignment:head", "keypoints:head"}
+    (outline,) = shapes(front, "outline", "outline")
+    assert len(outline.points) < len(full_outline.points)
+    model.select(None)
+    assert len(shapes(front, "annotations", "alignment:")) == len(model.document.parts)
+
+
+def test_the_outline_is_the_reprojected_silhouette_of_the_current_mesh(pair, model):
+    front, _ = pair
+    (outline,) = shapes(front, "outline", "outline")
+    x0, y0 = outline.points.min(axis=0)
+    x1, y1 = outline.points.max(axis=0)
+    projected = model.document.cameras.front.project(model.mesh.vertices)
+    np.testing.assert_allclose([x0, y0], projected.min(axis=0), atol=2.0)
+    np.testing.assert_allclose([x1, y1], projected.max(axis=0), atol=2.0)
+    front.state.show_outline = False
+    assert front.scene("outline") == []
+
+
+def test_the_drawing_and_its_edges_go_as_lossless_rgba_png(pair, model):
+    front, _ = pair
+    (drawing,) = front.scene("drawing")
+    png = bytes(drawing.image.value)
+    assert drawing.image.format == "png" and png.startswith(b"\x89PNG")
+    decoded = cv2.imdecode(np.frombuffer(png, np.uint8), cv2.IMREAD_UNCHANGED)
+    assert decoded.shape == (560, 560, 4)
+    np.testing.assert_array_equal(decoded[:, :, 2::-1], model.document.views["front"].pixels)  # BGRA -> RGB
+    front.state.show_edges = True
+    assert [s.tag for s in front.scene("drawing")] == ["drawing", "edges"]
+
+
+def test_a_redraw_sends_every_layer_and_client_ready_replays_it(wire, model):
+    front = ViewCanvas(model, "front")
+    wire.clear()
+    front.handle_event({"event": "client_ready"})
+    commands = wire.canvas_commands()
+    names = [name for name, _ in commands]
+    assert names.count("switchCanvas") == len(LAYERS) and names.count("clear") == len(LAYERS)
+    assert "drawImage" in names and "putImageData" not in names
+    assert ipycanvas.canvas._CANVAS_MANAGER._current_canvas is front.layers["overlay"]
+    # the stroke colour of the alignment strokes is among the attributes set
+    colours = [args[1] for name, args in commands if name == "set" and args[0] == 1]
+    assert THEME.kinds["alignment"] in colours
+    # one layer's own client_ready (a new front end) forgets the cached canvas and replays that layer only
+    wire.clear()
+    front.layers["outline"]._handle_frontend_event(None, {"event": "client_ready"}, [])
+    names = [name for name, _ in wire.canvas_commands()]
+    assert names.count("switchCanvas") == 1 and "strokePolygons" in names
+
+
+def test_messages_through_the_multicanvas_comm_reach_the_handler(pair, model):
+    front, _ = pair
+    message = {"content": {"data": {"method": "custom", "content": {"event": "key_down", "key": "b",
+                                                                       "shift_key": False, "ctrl_key": False,
+                                                                       "meta_key": False}}},
+               "buffers": []}
+    front.canvas._handle_msg(message)
+    assert model.tool == "addition"
+
+
+def test_zoom_with_the_wheel_keeps_the_point_under_the_cursor(pair):
+    front, _ = pair
+    front.handle_event({"event": "mouse_move", "x": 150.0, "y": 250.0})
+    before = front.to_image(150.0, 250.0)
+    front.handle_event({"event": "mouse_wheel", "x": 0.0, "y": -100.0})
+    assert front.zoom == pytest.approx(1.25)
+    assert front.to_image(150.0, 250.0) == pytest.approx(before)
+    key(front, "0")
+    assert front.zoom == 1.0 and front.offset == (0.0, 0.0)
+
+
+def test_the_pan_tool_drags_the_view(pair, model):
+    front, _ = pair
+    front.perform("pan")
+    assert front.state.pan and model.tool == "alignment"
+    drag(front, (100.0, 100.0), (130.0, 90.0))
+    assert front.offset == pytest.approx((30.0, -10.0))
+    assert model.document.part_names == sample_document().part_names  # nothing drawn
+    front.perform("edit")
+    assert not front.state.pan
+
+
+# -- preview -----------------------------------------------------------------------------------------------------
+def test_the_preview_shows_one_coloured_mesh_per_part(model):
+    preview = Preview3D(model)
+    assert list(preview.meshes) == model.document.part_names
+    for i, (name, mesh) in enumerate(preview.meshes.items()):
+        assert mesh.material.color == THEME.part_colour(i)
+        attributes = mesh.geometry.attributes
+        np.testing.assert_allclose(attributes["position"].array, model.parts[name].vertices, rtol=1e-6, atol=1e-6)
+        assert attributes["position"].array.dtype == np.float32 and attributes["index"].array.dtype == np.uint32
+    model.select("torso")
+    assert preview.meshes["torso"].material.emissive == THEME.highlight
+    assert preview.meshes["head"].material.emissive == "#000000"
+
+
+def test_the_preview_sends_positions_only_for_the_touched_part(wire, doc):
+    model = Model(doc, follow_overlaps=False)
+    preview = Preview3D(model)
+    meshes = preview.meshes
+    wire.clear()
+    model.move_point("torso", "front", 1, (290.0, 254.8))
+    changed = {name for name, m in meshes.items() if wire.to(m.geometry.attributes["position"])}
+    assert changed == {"torso"}
+    torso = meshes["torso"].geometry
+    (update,) = wire.to(torso.attributes["position"])
+    assert update[2]["method"] == "update" and list(update[2]["state"]) == ["array"]
+    assert wire.to(torso.attributes["index"]) == [] and wire.to(torso.attributes["normal"]) == []
+    (normals,) = wire.to(torso)
+    assert normals[2]["content"] == {"type": "exec_three_obj_method", "method_name": "computeVertexNormals",
+                                     "args": []}
+    assert preview.meshes["torso"].geometry is torso  # same topology: the geometry is reused
+    # the kernel-side normals follow silently, so a reloaded page gets the right ones
+    np.testing.assert_allclose(np.linalg.norm(torso.attributes["normal"].array, axis=1), 1.0, atol=1e-5)
+
+
+def test_the_preview_rebuilds_a_geometry_when_faces_change_and_drops_removed_parts(model):
+    preview = Preview3D()
+    parts = dict(model.parts)
+    preview.show(parts)
+    old = preview.meshes["head"].geometry
+    parts["head"] = trimesh.creation.icosphere(subdivisions=1)
+    del parts["foot_l"]
+    preview.show(parts)
+    assert preview.meshes["head"].geometry is not old and "foot_l" not in preview.meshes
+    assert len(preview.meshes["head"].geometry.attributes["index"].array) == 3 * len(parts["head"].faces)
+    assert len(preview.scene.children) == 2 + len(parts)
+
+
+def test_preview_shading_wireframe_and_selected_only(model):
+    state = UIState()
+    preview = Preview3D(model, state=state)
+    preview.shading = "flat"
+    preview.wireframe = True
+    assert all(m.material.flatShading and m.material.wireframe for m in preview.meshes.values())
+    model.select("head")
+    state.selected_only = True
+    assert [name for name, m in preview.meshes.items() if m.visible] == ["head"]
+
+
+def test_bytes_per_update_are_at_most_1_2_times_the_raw_part(wire, doc):
+    """The issue's figure: moving one key point of one part of the 8-part character."""
+    model = Model(doc, follow_overlaps=False)
+    Preview3D(model)
+    wire.clear()
+    model.move_point("torso", "front", 1, (290.0, 254.8))
+    torso = model.parts["torso"]
+    raw = torso.vertices.size * 4 + torso.faces.size * 4
+    assert wire.wire_bytes() <= 1.2 * raw
+
+
+def test_widget_state_round_trips(model):
+    preview = Preview3D(model)
+    position = preview.meshes["torso"].geometry.attributes["position"]
+    copy = type(position)(np.zeros((1, 3), np.float32), normalized=False)
+    copy.set_state(position.get_state())
+    np.testing.assert_array_equal(copy.array, position.array)
+    studio = Studio(model)
+    toolbar = studio.toolbar
+    other = type(toolbar.view_mode)(options=toolbar.view_mode.options)
+    studio.state.view_mode = "V2"
+    other.set_state(toolbar.view_mode.get_state())
+    assert other.value == "V2"
+
+
+# -- studio ------------------------------------------------------------------------------------------------------
+@pytest.fixture
+def studio(model, tmp_path):
+    return Studio(model, path=tmp_path / "doc.json")
+
+
+def test_view_modes_show_and_hide_views(studio):
+    shown = {}
+    for mode in ("V1", "V2", "V3D", "all"):
+        key(studio.front, "1234"["V1 V2 V3D all".split().index(mode)])
+        assert studio.state.view_mode == mode == studio.toolbar.view_mode.value
+        shown[mode] = [w.layout.display != "none" for w in (studio.front, studio.side, studio.preview)]
+    assert shown == {"V1": [True, False, False], "V2": [False, True, False], "V3D": [False, False, True],
+                     "all": [True, True, True]}
+
+
+def test_the_toolbar_mirrors_the_model_and_its_buttons_act(studio, model):
+    toolbar = studio.toolbar
+    key(studio.side, "e")
+    assert toolbar.tools.value == "erosion"
+    toolbar.tools.value = "edit"
+    assert model.tool == "edit"
+    toolbar.lock.value = False
+    assert not model.lock
+    assert toolbar.buttons["undo"].disabled
+    model.remove_part("head")
+    assert not toolbar.buttons["undo"].disabled
+    toolbar.buttons["undo"].click()
+    assert "head" in model.document.part_names
+    for name in ("undo", "redo", "save", "load", "delete"):
+        assert ACTIONS[name].tooltip == toolbar.buttons[name].tooltip
+    assert all(tooltip.endswith(")") for tooltip in toolbar.tools.tooltips)
+
+
+def test_s_saves_and_l_loads_the_document(studio, model, tmp_path):
+    before = model.document
+    key(studio.front, "s")
+    assert (tmp_path / "doc.json").exists() and "saved" in studio.state.message
+    model.remove_part("torso")
+    key(studio.side, "l")
+    assert model.document.parts == before.parts and model.document.part_names == before.part_names
+    for view in ("front", "side"):  # the saved file embeds the drawings (they lie outside its folder)
+        np.testing.assert_array_equal(model.document.views[view].pixels, before.views[view].pixels)
+        assert model.document.views[view].origin == before.views[view].origin
+    studio.path.value = str(tmp_path / "missing.json")
+    assert not studio.load() and "load:" in studio.state.message
+
+
+def test_the_part_list_selects_renames_deletes_and_mirrors(studio, model):
+    studio.part_list.value = "arm_r"
+    assert model.selection == "arm_r"
+    studio.new_name.value = "right_arm"
+    studio._rename()
+    assert model.selection == "right_arm" and "right_arm" in studio.part_list.options
+    studio.perform("mirror")
+    assert model.selection == "left_arm" and studio.part_list.value == "left_arm"
+    studio.perform("delete")
+    assert "left_arm" not in studio.part_list.options
+
+
+def test_the_status_line_shows_timing_warnings_and_errors(studio, model):
+    assert "8 parts" in studio.status.value and "ms" in studio.status.value
+    model.add_stroke("torso", "addition", "front", [(-50, 10), (20, 30)])
+    assert "error:" in studio.status.value and "outside" in studio.status.value
+
+
+def test_an_uploaded_drawing_replaces_a_view(studio, model):
+    image = np.full((300, 200, 3), 255, np.uint8)
+    cv2.circle(image, (100, 150), 60, (0, 0, 0), 3)
+    ok, png = cv2.imencode(".png", image)
+    studio.uploads["side"].set_state({"value": [{"name": "side.png", "type": "image/png", "size": len(png),
+                                                 "content": memoryview(png.tobytes()), "last_modified": 0}]})
+    assert model.document.views["side"].shape == (300, 200)
+    assert bytes(studio.side.scene("drawing")[0].image.value).startswith(b"\x89PNG")
+
+
+def test_calibration_is_applied_to_the_model(studio, model):
+    c = studio.calibration
+    c["flip"].value = True
+    c["scale"].value = 365.0
+    studio._calibrate()
+    assert model.document.views["side"].flip and model.document.views["front"].pixels_per_unit == 365.0
+    model.undo()
+    assert not c["flip"].value and c["scale"].value == 360.0
+
+
+@pytest.mark.parametrize("file_type", ["glb", "obj", "stl"])
+def test_the_mesh_downloads_as_glb_obj_and_stl(studio, model, file_type):
+    data = studio.export(file_type)
+    loaded = trimesh.load(io.BytesIO(data), file_type=file_type, force="mesh", process=False)
+    assert len(loaded.faces) == len(model.mesh.faces)
+    if file_type == "glb":
+        scene = trimesh.load(io.BytesIO(data), file_type="glb", force="scene", process=False)
+        assert sorted(scene.geometry) == sorted(model.parts)
+    elif file_type == "obj":
+        assert [line[2:] for line in data.decode().splitlines() if line.startswith("o ")] == list(model.parts)
+    studio.export_format.value = file_type
+    studio._offer_download()
+    link = studio.download.value
+    assert f'download="ortho-model.{file_type}"' in link
+    encoded = link.split("base64,", 1)[1].split('"', 1)[0]
+    assert base64.b64decode(encoded) == data
+
+
+def test_the_studio_guards_its_canvases_from_notebook_shortcuts(studio):
+    (guard,) = [w for w in studio.children if isinstance(w, ShortcutGuard)]
+    assert guard.selector == ".ortho-studio" and "ortho-studio" in studio._dom_classes
+    assert "data-lm-suppress-shortcuts" in guard._esm
+    assert all("ortho-canvas" in c.canvas._dom_classes for c in studio.canvases.values())
+
+
+def test_studio_of_the_bundled_sample():
+    from ortho_widgets.widgets import studio
+
+    app = studio()
+    assert app.model.document.part_names == sample_document().part_names
+    assert isinstance(app.model.document, Document)
