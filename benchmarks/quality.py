@@ -29,7 +29,7 @@ from ortho_widgets.document import Document  # noqa: E402
 from ortho_widgets.geometry.cameras import VIEW_NAMES  # noqa: E402
 from ortho_widgets.geometry.raster import mesh_silhouette, outline  # noqa: E402
 from ortho_widgets.metrics import chamfer_distance, silhouette_iou, volume_iou  # noqa: E402
-from ortho_widgets.synth.render import shaded_view  # noqa: E402
+from ortho_widgets.synth.render import PALETTE, shaded_view  # noqa: E402
 
 CASES = Path(__file__).resolve().parent / "cases"
 IMAGES = DOCS / "images" / "quality"
@@ -119,10 +119,20 @@ def overlay(drawing: np.ndarray, target: np.ndarray, mask: np.ndarray) -> np.nda
     return picture
 
 
+def side_by_side(meshes: list, truth: trimesh.Trimesh, *, azimuth: float = 35.0, elevation: float = 15.0):
+    """(512, 1024, 3) uint8: the parts (palette colours) and the truth (grey) in one picture, at one scale."""
+    a = np.radians(azimuth)
+    screen_x = np.array([np.cos(a), 0.0, -np.sin(a)])  # the picture's horizontal axis, in world coordinates
+    width = np.ptp(truth.vertices @ screen_x)
+    shifted = truth.copy()
+    shifted.apply_translation(1.25 * width * screen_x)
+    colors = np.vstack([PALETTE[np.arange(len(meshes)) % len(PALETTE)], [[170.0, 170.0, 170.0]]])
+    return shaded_view([*meshes, shifted], azimuth=azimuth, elevation=elevation, size=(512, 1024), colors=colors)
+
+
 def case_picture(doc: Document, truth, results: dict, targets: dict, path: Path) -> None:
     """One row per setting: front and side drawings with the reprojected outline, the 3D result and the truth."""
     rows = []
-    truth_view = shaded_view(truth, azimuth=35.0, elevation=15.0, size=(512, 512), colors=[[170, 170, 170]])
     for result in results.values():
         meshes = list(result.parts.values())
         tiles = []
@@ -131,8 +141,7 @@ def case_picture(doc: Document, truth, results: dict, targets: dict, path: Path)
             drawing = np.asarray(doc.views[view].pixels)
             mask = mesh_silhouette(trimesh.util.concatenate(meshes), camera, drawing.shape[:2])
             tiles.append(overlay(drawing, targets[view], mask))
-        tiles.append(shaded_view(meshes, azimuth=35.0, elevation=15.0, size=(512, 512)))
-        tiles.append(truth_view)
+        tiles.append(side_by_side(meshes, truth))
         rows.append(np.hstack([np.pad(t, ((4, 4), (4, 4), (0, 0)), constant_values=255) for t in tiles]))
     picture = np.vstack(rows)
     picture = cv2.resize(picture, None, fx=0.5, fy=0.5, interpolation=cv2.INTER_AREA)
@@ -205,7 +214,8 @@ def quality_markdown(scores: dict) -> str:
         lines += [
             f"### {label.capitalize()} (`reconstruct(doc, refine={refine})`)",
             "",
-            "| case | parts | strokes | silhouette IoU front | silhouette IoU side | volume IoU | Chamfer | time (ms) |",
+            "| case | parts | strokes | silhouette IoU front | silhouette IoU side | volume IoU | Chamfer "
+            "| time (ms) |",
             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |",
         ]
         for name, per_case in scores.items():
@@ -272,6 +282,17 @@ def fit_line(x, y) -> dict:
     return {"slope": float(slope), "intercept": float(intercept), "r2": float(r2), "exponent": float(exponent)}
 
 
+def best_ms(function, *, repeat: int = 9) -> float:
+    """The fastest of ``repeat`` calls in milliseconds (after one warm-up): the least disturbed by other load."""
+    function()
+    times = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        function()
+        times.append((time.perf_counter() - start) * 1e3)
+    return min(times)
+
+
 def scaling(case: str = "makehuman") -> str:
     """Time against parts (1..64) and against resolution; writes the plot, returns the markdown section."""
     import matplotlib
@@ -283,17 +304,13 @@ def scaling(case: str = "makehuman") -> str:
     reconstruct(base, refine=False)  # edges once
     part_counts = [1, 2, 4, 8, 16, 32, 48, 64]
     by_parts = {}
+    documents = [scaling_document(base, n) for n in part_counts]
     for refine in (False, True):
-        by_parts[refine] = [
-            median_ms(lambda d=scaling_document(base, n): reconstruct(d, refine=refine), repeat=5, warmup=1)
-            for n in part_counts
-        ]
-    samples = [10, 20, 40, 80, 160, 320]
-    by_samples = [
-        median_ms(lambda s=s: reconstruct(base, samples=s, refine=False), repeat=5, warmup=1) for s in samples
-    ]
-    rings = [8, 16, 32, 64, 128, 256]
-    by_ring = [median_ms(lambda r=r: reconstruct(base, ring=r, refine=False), repeat=5, warmup=1) for r in rings]
+        by_parts[refine] = [best_ms(lambda d=d, r=refine: reconstruct(d, refine=r)) for d in documents]
+    samples = [20, 40, 80, 160, 320, 640]
+    by_samples = [best_ms(lambda s=s: reconstruct(base, samples=s, refine=False)) for s in samples]
+    rings = [16, 32, 64, 128, 256, 512]
+    by_ring = [best_ms(lambda r=r: reconstruct(base, ring=r, refine=False)) for r in rings]
     fits = {
         "parts, base mesh": fit_line(part_counts, by_parts[False]),
         "parts, refined": fit_line(part_counts, by_parts[True]),
@@ -322,9 +339,9 @@ def scaling(case: str = "makehuman") -> str:
     lines = [
         "## Scaling",
         "",
-        f"`python benchmarks/quality.py` on {machine()}; medians of 5. Left: the `{case}` case's {n_base} parts "
-        "repeated to 1..64 parts (default resolution). Right: its document at other resolutions, one knob at a "
-        "time. Drawings' edges cached.",
+        f"`python benchmarks/quality.py` on {machine()}; best of 9 (the machine is shared). Left: the `{case}` "
+        f"case's {n_base} parts repeated to 1..64 parts (default resolution). Right: its document at other "
+        "resolutions, one knob at a time. Drawings' edges cached.",
         "",
         "![scaling](images/scaling.png)",
         "",
@@ -346,7 +363,8 @@ def scaling(case: str = "makehuman") -> str:
     verdicts = []
     for name, f in fits.items():
         linear = f["r2"] >= 0.98 and f["exponent"] <= 1.15
-        verdicts.append(f"{name}: {'linear' if linear else 'NOT linear'} (R^2 {f['r2']:.3f}, exponent {f['exponent']:.2f})")
+        verdict = "linear" if linear else "NOT linear"
+        verdicts.append(f"{name}: {verdict} (R^2 {f['r2']:.3f}, exponent {f['exponent']:.2f})")
     lines += [
         "",
         "Linear means R^2 >= 0.98 of the straight-line fit and a log-log slope <= 1.15 (an exponent below 1 is "

@@ -26,7 +26,8 @@ def median_ms(function, *, repeat: int = 30, warmup: int = 3) -> float:
 
 def machine() -> str:
     """One line saying what the figures were measured on."""
-    return f"{platform.python_implementation()} {platform.python_version()}, {os.cpu_count()} cores, {platform.machine()}"
+    python = f"{platform.python_implementation()} {platform.python_version()}"
+    return f"{python}, {os.cpu_count()} cores, {platform.machine()}"
 
 
 def write_section(

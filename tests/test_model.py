@@ -17,8 +17,7 @@ from traitlets import TraitError
 
 from ortho_widgets.base_mesh.boundaries import EdgeField
 from ortho_widgets.document import Document, Part
-from ortho_widgets.model import STROKE_KINDS, TOOLS, Model
-from ortho_widgets.model import edits
+from ortho_widgets.model import STROKE_KINDS, TOOLS, Model, edits
 from ortho_widgets.model import model as model_module
 from ortho_widgets.synth import draw_views
 
@@ -439,14 +438,17 @@ def test_a_change_re_runs_the_overlap_component_with_the_refinement(doc):
     x, y = model.document.part("arm_r").alignment["front"][1]
     model.move_point("arm_r", "front", 1, (x - 1.0, y))
     # the arm overlaps the torso in the side view, the head overlaps neither
-    assert model.parts["torso"] is not meshes["torso"] and model.parts["head"] is meshes["head"]
+    assert model.rerun == ["torso", "arm_r"] and model.parts["head"] is meshes["head"]
+    assert model.timings["total"] > 0.0 and model.timings["model"] >= 0.0
     model.move_point("arm_r", "front", 1, (x, y))
     for name, vertices in full.items():
         np.testing.assert_allclose(model.parts[name].vertices, vertices, atol=1e-9)
+    meshes = dict(model.parts)
+    model.add_stroke("arm_r", "edge", "front", [[30.0, 60.0], [31.0, 70.0]])  # far from anything the arm sees
+    assert model.rerun == ["torso", "arm_r"] and model.parts["torso"] is meshes["torso"]  # same mesh, same object
     unfollowed = Model(doc, follow_overlaps=False, **REFINED)
-    meshes = dict(unfollowed.parts)
     unfollowed.move_point("arm_r", "front", 1, (x - 1.0, y))
-    assert unfollowed.parts["torso"] is meshes["torso"]
+    assert unfollowed.rerun == ["arm_r"]
 
 
 def test_changed_parts_is_an_identity_test(doc):

@@ -19,11 +19,15 @@ sys.path.insert(0, str(BENCHMARKS))
 import quality  # noqa: E402
 
 #: (case, document) -> floors: silhouette IoU front, side, volume IoU, and a ceiling on Chamfer distance;
-#: a smooth human in T-pose, a smooth quadruped, a low-poly toy (not closed: voxel volume IoU)
+#: a smooth human in T-pose, a smooth quadruped, a low-poly toy (not closed: voxel volume IoU). Measured
+#: 2026-12-13 (docs/quality.md); the refined floors follow ortho_widgets.refinement as it was then
 FLOORS = {
-    ("human_man", "doc.json"): {"front": 0.955, "side": 0.855, "volume": 0.77, "chamfer": 0.0055},
-    ("spot", "doc.json"): {"front": 0.92, "side": 0.925, "volume": 0.79, "chamfer": 0.0125},
-    ("platformer", "doc.json"): {"front": 0.85, "side": 0.735, "volume": 0.50, "chamfer": 0.020},
+    ("human_man", "doc.json"): {"front": 0.955, "side": 0.85, "volume": 0.77, "chamfer": 0.0053},
+    ("human_man", "doc_refined.json"): {"front": 0.95, "side": 0.885, "volume": 0.785, "chamfer": 0.0050},
+    ("spot", "doc.json"): {"front": 0.915, "side": 0.935, "volume": 0.795, "chamfer": 0.0125},
+    ("spot", "doc_refined.json"): {"front": 0.905, "side": 0.935, "volume": 0.80, "chamfer": 0.0122},
+    ("platformer", "doc.json"): {"front": 0.845, "side": 0.73, "volume": 0.50, "chamfer": 0.0200},
+    ("platformer", "doc_refined.json"): {"front": 0.92, "side": 0.95, "volume": 0.765, "chamfer": 0.0145},
 }
 REFINE = {"doc.json": False, "doc_refined.json": True}
 

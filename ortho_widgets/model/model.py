@@ -14,8 +14,8 @@ import itertools
 import time
 import weakref
 from contextlib import contextmanager
-from functools import partial
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -520,7 +520,8 @@ class Model(HasTraits):
         Inside, each action is checked and applied to :attr:`document` at once (the canvases can follow);
         the meshes, :attr:`revision` and the history change once, when the outermost ``hold`` ends. If that
         final reconstruction fails, the document returns to what it was before the hold and :attr:`error`
-        says why. Holds nest; undo and redo are not allowed inside one.
+        says why. Holds nest; undo and redo are not allowed inside one. If the block raises, what it
+        applied is still settled (nothing the user did is lost) and the exception propagates.
         """
         if not self._holding:
             self._held_labels = []
@@ -606,7 +607,9 @@ class Model(HasTraits):
         self._footprints = {name: footprints[name] for name in names}
         for name in removed:
             self._part_warnings.pop(name, None)
-        parts = {name: meshes[name] if name in run else self.parts[name] for name in names}
+        # a part re-run only for its overlaps keeps its mesh object when the mesh came out the same
+        same = {name for name in run.difference(changed) if _same_mesh(meshes[name], self.parts[name])}
+        parts = {name: meshes[name] if name in run and name not in same else self.parts[name] for name in names}
         geometry = {name: geometry[name] if name in run else self.geometry[name] for name in names}
         self._publish(new, parts, geometry, warnings, timings, start, run=run, select=select)
         return True
@@ -698,9 +701,12 @@ class Model(HasTraits):
         mesh is exact only when its whole overlap component is in the batch.
         """
         run, frontier = set(run), list(boxes)
+
+        def reached(name: str) -> bool:
+            return any(_boxes_touch(footprints[name][view], box[view]) for box in frontier for view in VIEW_NAMES)
+
         while frontier:
-            found = [name for name in names if name not in run and name in footprints
-                     and any(_boxes_touch(footprints[name][view], box[view]) for box in frontier for view in VIEW_NAMES)]
+            found = [name for name in names if name not in run and name in footprints and reached(name)]
             run.update(found)
             frontier = [footprints[name] for name in found]
         return run
@@ -809,6 +815,11 @@ def _reindex(problem: str, index: dict) -> str:
         j = int(problem[6:problem.index("]")])
         return f"parts[{index[j]}]{problem[problem.index(']') + 1:]}"
     return problem
+
+
+def _same_mesh(a: trimesh.Trimesh, b: trimesh.Trimesh) -> bool:
+    """The two meshes have the same vertices and faces, exactly."""
+    return np.array_equal(a.vertices, b.vertices) and np.array_equal(a.faces, b.faces)
 
 
 def _boxes_touch(a: np.ndarray, b: np.ndarray) -> bool:

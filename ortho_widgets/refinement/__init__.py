@@ -49,7 +49,7 @@ def refine_boundaries(doc, parts, cameras, fields, skeletons, boundaries, *,
     for view in VIEW_NAMES:
         other = "side" if view == "front" else "front"
         warnings += refine_view(view, cameras[view], fields[view], parts, boundaries[view],
-                                skeletons.positions, widths[other], capped, settings)
+                                skeletons.positions, skeletons.tangents, widths[other], capped, settings)
     return warnings
 
 

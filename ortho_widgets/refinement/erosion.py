@@ -168,47 +168,78 @@ def half_profiles(xh: np.ndarray):
 # -- the cap ---------------------------------------------------------------------------------------
 
 
-def _uniform_laplacian(faces: np.ndarray, count: int) -> sp.csr_matrix:
-    """(count, count) uniform graph Laplacian ``I - D^-1 A`` of a triangle mesh."""
-    edges = np.concatenate((faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]))
-    edges = np.concatenate((edges, edges[:, ::-1]))
-    adjacency = sp.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(count, count)).tocsr()
-    adjacency.data[:] = 1.0
-    degree = np.asarray(adjacency.sum(axis=1)).ravel()
-    return (sp.identity(count, format="csr") - sp.diags(1.0 / np.maximum(degree, 1.0)) @ adjacency).tocsr()
+def cotangent_laplacian(vertices, faces) -> sp.csr_matrix:
+    """(n, n) Laplacian ``I - D^-1 W`` with cotangent weights ``w_ij = (cot a_ij + cot b_ij) / 2``.
+
+    The weights are those of the mesh's own geometry (clamped at a small positive value on obtuse
+    triangles), so the Laplacian of a smooth surface points along its normal: unlike uniform weights it
+    does not slide vertices over the surface.
+    """
+    vertices = np.asarray(vertices, dtype=np.float64)
+    tri = vertices[faces]
+    weights, rows, cols = [], [], []
+    for corner in range(3):
+        i, j = (corner + 1) % 3, (corner + 2) % 3
+        u, v = tri[:, i] - tri[:, corner], tri[:, j] - tri[:, corner]
+        cot = np.einsum("ij,ij->i", u, v) / np.maximum(np.linalg.norm(np.cross(u, v), axis=1), 1e-300)
+        weights += [0.5 * cot, 0.5 * cot]
+        rows += [faces[:, i], faces[:, j]]
+        cols += [faces[:, j], faces[:, i]]
+    n = len(vertices)
+    w = sp.coo_matrix((np.maximum(np.concatenate(weights), 1e-3), (np.concatenate(rows), np.concatenate(cols))),
+                      shape=(n, n)).tocsr()
+    degree = np.asarray(w.sum(axis=1)).ravel()
+    return (sp.identity(n, format="csr") - sp.diags(1.0 / np.maximum(degree, 1e-300)) @ w).tocsr()
 
 
-def laplacian_edit(vertices, faces, region, handles, targets) -> np.ndarray:
-    """Linear Laplacian surface editing (Sorkine et al. 2004) with the guess's own differential coordinates.
+def vertex_normals(vertices, faces) -> np.ndarray:
+    """(n, 3) unit area-weighted vertex normals of a triangle mesh."""
+    tri = vertices[faces]
+    face = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    normals = np.zeros_like(vertices)
+    for corner in range(3):
+        np.add.at(normals, faces[:, corner], face)
+    return normals / np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-300)
+
+
+def laplacian_edit(vertices, faces, region, handles, targets, *, flat) -> np.ndarray:
+    """Linear Laplacian surface editing (Sorkine et al. 2004) along the surface's normals.
 
     Parameters
     ----------
-    vertices : (n, 3) float, the guess
+    vertices : (n, 3) float, the surface before editing
     faces : (m, 3) int
     region : (r,) int, vertices that may move (the region of interest); all others are fixed
     handles : (h,) int, vertices of the region placed exactly at ``targets``
     targets : (h, 3) float
+    flat : (f,) int, vertices whose Laplacian coordinates become zero (a plane's: the planar cap the
+        erosion replaces); the others keep those of ``vertices``
 
     Returns
     -------
-    vertices : (n, 3) float, edited: minimises ``sum_i |(L x)_i - (L x_guess)_i|^2`` over the region's rows
-        and its fixed one-ring's rows, with the fixed vertices and the handles as hard constraints
+    vertices : (n, 3) float, edited. Each free vertex of the region moves along its normal by t_i; the
+        t minimise ``sum_i |(L x)_i - delta_i|^2`` over the rows of the region and of its fixed one-ring,
+        with the fixed vertices and the handles as hard constraints. L has cotangent weights
+        (:func:`cotangent_laplacian`); moving along normals keeps the vertices from sliding over the
+        surface, so only its shape changes (a sparse least-squares problem, solved by its normal equations)
     """
     vertices = np.asarray(vertices, dtype=np.float64)
-    laplacian = _uniform_laplacian(faces, len(vertices))
+    laplacian = cotangent_laplacian(vertices, faces)
     delta = laplacian @ vertices
+    delta[flat] = 0.0
     result = vertices.copy()
     result[handles] = targets
     free = np.setdiff1d(region, handles)
     if not free.size:
         return result
+    normals = vertex_normals(vertices, faces)[free]
     rows = np.unique(np.concatenate((region, laplacian[region].indices)))
     system = laplacian[rows]
-    fixed = np.ones(len(vertices), bool)
-    fixed[free] = False
-    a = system[:, free]
-    rhs = delta[rows] - system[:, fixed] @ result[fixed]
-    result[free] = spsolve((a.T @ a).tocsc(), a.T @ rhs).reshape(-1, 3)
+    columns = system[:, free]
+    a = sp.vstack([columns @ sp.diags(normals[:, k]) for k in range(3)]).tocsc()
+    rhs = (delta[rows] - system @ result).T.ravel()
+    t = spsolve((a.T @ a).tocsc(), a.T @ rhs)
+    result[free] += t[:, None] * normals
     return result
 
 
@@ -326,7 +357,7 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
     steps = [1 if end is None else _steps(end, spacing, settings) for end in ends]
     faces = capped_tube_faces(samples, ring, steps[0], steps[1])
     guess = rings.copy()
-    caps, regions, handles, targets = [], [], [], []
+    caps, regions, flat, handles, targets = [], [], [], [], []
     start = samples * ring
     for which, end in enumerate(ends):
         if end is None:
@@ -334,19 +365,20 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
             regions.append(None)
             start += 1
             continue
-        cap, tube_rings, silhouette = _guess_end(end, guess, steps[which], spacing, settings, part.name, warnings)
+        cap, tube_rings, pinned = _guess_end(end, guess, steps[which], spacing, settings, part.name, warnings)
         caps.append(cap)
         tube = (tube_rings[:, None] * ring + np.arange(ring)[None]).ravel()
         regions.append(np.concatenate((tube, start + np.arange(len(cap)))))
-        for vertex, target in silhouette:
-            handles.append(start + vertex)
+        flat.append(start + np.arange(len(cap)))
+        for vertex, target in pinned:
+            handles.append(start + vertex if vertex >= 0 else end.order[0] * ring + (-1 - vertex))
             targets.append(target)
         start += len(cap)
     vertices = np.concatenate([guess.reshape(-1, 3)] + caps)
     region = np.concatenate([r for r in regions if r is not None])
     handles = np.asarray(handles, dtype=np.intp)
     targets = np.asarray(targets, dtype=np.float64).reshape(-1, 3)
-    edited = laplacian_edit(vertices, faces, region, handles, targets)
+    edited = laplacian_edit(vertices, faces, region, handles, targets, flat=np.concatenate(flat))
     radius = float(np.max(np.linalg.norm(rings - centres[:, None], axis=-1)))
 
     def sound(candidate) -> bool:
@@ -451,7 +483,8 @@ def _guess_end(end: _End, guess: np.ndarray, steps: int, spacing: float, setting
     -------
     cap : ((steps - 1) * ring + 1, 3) float, the new rings and the centre
     tube_rings : ring indices re-spaced (the region of interest in the tube)
-    silhouette : list of (vertex index within ``cap``, (3,) target) handles
+    handles : list of (index, (3,) target): an index ``i >= 0`` is vertex i of ``cap``, ``-1 - k`` is vertex
+        k of the end ring
     """
     ring = len(end.rim)
     scale, height = _blend(end, steps)
@@ -474,18 +507,27 @@ def _guess_end(end: _End, guess: np.ndarray, steps: int, spacing: float, setting
     cap = end.origin + scale[1:-1, :, None] * end.rim[None] + height[1:-1, :, None] * end.outward
     apex = end.origin + float(np.mean(height[-1])) * end.outward
     cap = np.concatenate((cap.reshape(-1, 3), apex[None]))
-    silhouette = []
+    # handles on the four pole meridians: the stroke views' silhouettes go onto their strokes; with one
+    # view, the two meridians it cannot see keep the rotational profile
+    handles = []  # (cap-local index or -1 - rim vertex, target)
+    meridians = []
     for lateral, right, left in end.profiles.values():
-        r = _resample(right, steps + 1)
-        l_ = _resample(left, steps + 1)
-        for j in range(1, steps):
-            block = cap[(j - 1) * ring : j * ring]
-            along = (block - end.origin) @ lateral
-            up = (block - end.origin) @ end.outward
-            for k, x_target, h_target in ((int(np.argmax(along)), r[j, 0], r[j, 1]),
-                                          (int(np.argmin(along)), -l_[j, 0], l_[j, 1])):
-                target = block[k] + (x_target - along[k]) * lateral + (h_target - up[k]) * end.outward
-                silhouette.append(((j - 1) * ring + k, target))
+        along = end.rim @ lateral
+        meridians.append((int(np.argmax(along)), _resample(right, steps + 1), lateral, 1.0))
+        meridians.append((int(np.argmin(along)), _resample(left, steps + 1), lateral, -1.0))
     if len(end.profiles) == 1:
-        silhouette.append((len(cap) - 1, apex))
-    return cap, end.order[:base], silhouette
+        unseen = end.rim @ np.cross(end.outward, meridians[0][2])
+        meridians += [(int(np.argmax(unseen)), None, None, 0.0), (int(np.argmin(unseen)), None, None, 0.0)]
+    for k, profile, lateral, side in meridians:
+        handles.append((-1 - k, guess[end.order[0], k]))
+        for j in range(1, steps):
+            vertex = cap[(j - 1) * ring + k]
+            if profile is None:
+                handles.append(((j - 1) * ring + k, vertex))
+                continue
+            offset = vertex - end.origin
+            target = (vertex + (side * profile[j, 0] - offset @ lateral) * lateral
+                      + (profile[j, 1] - offset @ end.outward) * end.outward)
+            handles.append(((j - 1) * ring + k, target))
+    handles.append((len(cap) - 1, apex))
+    return cap, end.order[:base], handles

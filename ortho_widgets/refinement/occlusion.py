@@ -3,8 +3,9 @@
 Beyond the paper. In a side view an arm is drawn over the torso; the torso's boundary search (Eq. 3)
 stops at the arm's outline and the torso comes out as thin as the arm. The document already knows
 where every part is: its skeleton in 3D, hence its depth toward each camera, and its boundary in each
-view. A hit that lies on the outline (the current boundary samples, joined into segments) of another
-part whose skeleton is nearer to the camera there is treated as hidden: the refined search
+view. A hit that lies on or inside the silhouette (the current boundary samples, joined into
+quadrilaterals) of another part whose skeleton is nearer to the camera there is treated as hidden:
+the refined search
 (:mod:`~ortho_widgets.refinement.search`) marches on past it, and where nothing plausible lies beyond,
 the sample is left to the interpolation from the visible samples around it
 (:class:`~ortho_widgets.base_mesh.boundaries.Source` ``OCCLUDED``).
@@ -24,86 +25,100 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: samples in the running median that steadies a silhouette before it hides other parts
+_MEDIAN = 5
+
 
 @dataclass(frozen=True)
-class Segments:
-    """Pieces of the parts' outlines in one view.
+class Silhouettes:
+    """The parts' silhouettes in one view, as quadrilaterals between consecutive skeleton samples.
 
     Attributes
     ----------
-    start, end : (m, 2) float, pixel end points
-    part : (m,) int, the part each segment outlines
-    depth_start, depth_end : (m,) float, the depth of that part's skeleton at the two ends
+    corners : (m, 4, 2) float, pixels, in order around each quadrilateral
+    part : (m,) int, the part each quadrilateral belongs to
+    depth : (m,) float, the depth of that part's skeleton there (world units, larger is nearer)
     """
 
-    start: np.ndarray
-    end: np.ndarray
+    corners: np.ndarray
     part: np.ndarray
-    depth_start: np.ndarray
-    depth_end: np.ndarray
+    depth: np.ndarray
 
     @classmethod
-    def empty(cls) -> Segments:
-        z = np.zeros((0, 2))
-        return cls(z, z, np.zeros(0, np.intp), np.zeros(0), np.zeros(0))
-
-    @classmethod
-    def concatenate(cls, pieces) -> Segments:
+    def concatenate(cls, pieces) -> Silhouettes:
         pieces = list(pieces)
         if not pieces:
-            return cls.empty()
+            return cls(np.zeros((0, 4, 2)), np.zeros(0, np.intp), np.zeros(0))
         return cls(*(np.concatenate([getattr(p, f) for p in pieces]) for f in cls.__dataclass_fields__))
 
     def __len__(self) -> int:
         return len(self.part)
 
 
-def part_segments(part: int, points, depth, *, max_step) -> Segments:
-    """One part's outline in a view as segments between consecutive boundary samples.
+def robust_widths(distance) -> np.ndarray:
+    """(s, 2) boundary distances with gaps filled along the skeleton, then a running median of ``_MEDIAN``.
+
+    A sample that stopped on a line inside its part (the ellipse of an end seen obliquely, a detail) or
+    found nothing does not dent the silhouette; at the ends the median is over the nearest samples.
+    """
+    distance = np.array(distance, dtype=np.float64)
+    index = np.arange(len(distance))
+    for side in (0, 1):
+        found = np.isfinite(distance[:, side])
+        if found.any() and not found.all():
+            distance[~found, side] = np.interp(index[~found], index[found], distance[found, side])
+    if len(distance) < _MEDIAN:
+        return distance
+    windows = np.median(np.lib.stride_tricks.sliding_window_view(distance, _MEDIAN, axis=0), axis=-1)
+    half = _MEDIAN // 2
+    return np.concatenate((np.repeat(windows[:1], half, axis=0), windows, np.repeat(windows[-1:], half, axis=0)))
+
+
+def part_silhouette(part: int, origins, directions, distance, depth, *, end_height) -> Silhouettes:
+    """One part's silhouette in a view from its boundary samples.
 
     Parameters
     ----------
     part : the part's index
-    points : (s, 2, 2) float, boundary pixels (+m side, -m side); NaN where none was found
+    origins : (s, 2) float, skeleton pixels; directions : (s, 2) float, unit pixel directions of +m
+    distance : (s, 2) float, pixels to the boundary along +m and -m; NaN where none was found
     depth : (s,) float, the depth of the skeleton samples
-    max_step : (s - 1,) float, pixels: consecutive samples further apart than this are not joined (the
-        boundary jumped from one line to another)
+    end_height : (2,) float, pixels: how far the first and last end sections reach past their samples
+        along the skeleton (an end disc seen obliquely is an ellipse)
 
     Returns
     -------
-    :class:`Segments`: both sides, and the two ends (+m to -m at the first and last samples)
+    :class:`Silhouettes`: s - 1 quadrilaterals between samples and one past each end (none for a side
+    with no boundary at all)
     """
-    points = np.asarray(points, dtype=np.float64)
-    a = points[:-1].transpose(1, 0, 2).reshape(-1, 2)  # (2 (s - 1), 2), side-major
-    b = points[1:].transpose(1, 0, 2).reshape(-1, 2)
-    da = np.tile(depth[:-1], 2)
-    db = np.tile(depth[1:], 2)
-    step = np.linalg.norm(b - a, axis=1)
-    keep = np.isfinite(step) & (step <= np.tile(max_step, 2))
-    ends = points[[0, -1]]  # (2, 2, 2): sample, side
-    cap_a, cap_b = ends[:, 0], ends[:, 1]
-    cap_keep = np.isfinite(cap_a).all(axis=1) & np.isfinite(cap_b).all(axis=1)
-    start = np.concatenate((a[keep], cap_a[cap_keep]))
-    end = np.concatenate((b[keep], cap_b[cap_keep]))
-    d_cap = depth[[0, -1]][cap_keep]
-    return Segments(
-        start,
-        end,
-        np.full(len(start), part, np.intp),
-        np.concatenate((da[keep], d_cap)),
-        np.concatenate((db[keep], d_cap)),
-    )
+    width = robust_widths(distance)
+    if not np.isfinite(width).all() or len(origins) < 2:
+        return Silhouettes.concatenate([])
+    plus = origins + width[:, :1] * directions
+    minus = origins - width[:, 1:] * directions
+    along = np.stack((plus[:-1], plus[1:], minus[1:], minus[:-1]), axis=1)
+    ends = []
+    for index, step, height in ((0, origins[0] - origins[1], end_height[0]),
+                                (-1, origins[-1] - origins[-2], end_height[1])):
+        out = step / max(np.linalg.norm(step), 1e-12) * height
+        ends.append([plus[index], plus[index] + out, minus[index] + out, minus[index]])
+    corners = np.concatenate((along, np.asarray(ends)))
+    d = np.concatenate((0.5 * (depth[:-1] + depth[1:]), depth[[0, -1]]))
+    return Silhouettes(corners, np.full(len(corners), part, np.intp), d)
 
 
-def nearer_owner(hits, depth, segments: Segments, *, tolerance: float, margin: float) -> np.ndarray:
-    """Whether each hit lies on the outline of a part nearer to the camera.
+def hidden_hits(hits, depth, silhouettes: Silhouettes, *, tolerance: float, margin: float) -> np.ndarray:
+    """Whether each hit lies on or inside the silhouette of a part nearer to the camera.
+
+    A nearer part is opaque: no line of a part behind it can show inside its silhouette, so a ray that
+    stopped there (on the nearer part's outline or on a line drawn on it) has not found its own boundary.
 
     Parameters
     ----------
     hits : (r, 2) float, pixels where rays stopped
     depth : (r,) float, the depth of the skeleton samples the rays start from
-    segments : the outlines of the parts that may hide the rays' part (not the part itself, nor its twins)
-    tolerance : pixels: a hit this close to a segment lies on it
+    silhouettes : of the parts that may hide the rays' part (not the part itself, nor its twins)
+    tolerance : pixels: a hit this close outside a silhouette is on its outline
     margin : world units: nearer means nearer by more than this
 
     Returns
@@ -112,26 +127,30 @@ def nearer_owner(hits, depth, segments: Segments, *, tolerance: float, margin: f
     """
     hits = np.asarray(hits, dtype=np.float64)
     hidden = np.zeros(len(hits), bool)
-    if not len(hits) or not len(segments):
+    if not len(hits) or not len(silhouettes):
         return hidden
-    lo, hi = hits.min(axis=0) - tolerance, hits.max(axis=0) + tolerance
+    corners = silhouettes.corners
+    lo, hi = corners.min(axis=1) - tolerance, corners.max(axis=1) + tolerance
     useful = (
-        (np.maximum(segments.depth_start, segments.depth_end) > depth.min() + margin)
-        & (np.maximum(segments.start, segments.end) >= lo).all(axis=1)
-        & (np.minimum(segments.start, segments.end) <= hi).all(axis=1)
+        (silhouettes.depth > depth.min() + margin)
+        & (hi >= hits.min(axis=0)).all(axis=1)
+        & (lo <= hits.max(axis=0)).all(axis=1)
     )
     if not useful.any():
         return hidden
-    a, b = segments.start[useful], segments.end[useful]
-    da, db = segments.depth_start[useful], segments.depth_end[useful]
-    edge = b - a
-    length2 = np.maximum(np.einsum("ij,ij->i", edge, edge), 1e-12)
-    rel = hits[:, None, :] - a[None, :, :]
-    u = np.clip(np.einsum("rmj,mj->rm", rel, edge) / length2, 0.0, 1.0)
-    gap = rel - u[..., None] * edge[None, :, :]
-    close = np.einsum("rmj,rmj->rm", gap, gap) <= tolerance**2
-    nearer = da[None, :] + u * (db - da)[None, :] > depth[:, None] + margin
-    return (close & nearer).any(axis=1)
+    quad = corners[useful]  # (m, 4, 2)
+    following = np.roll(quad, -1, axis=1)
+    area = 0.5 * np.sum(quad[..., 0] * following[..., 1] - following[..., 0] * quad[..., 1], axis=1)
+    solid = np.abs(area) > 1e-6  # a flat quadrilateral (an end seen edge-on) covers nothing
+    quad, following, area = quad[solid], following[solid], area[solid]
+    edge = following - quad
+    inward = np.stack((-edge[..., 1], edge[..., 0]), axis=-1) * np.sign(area)[:, None, None]
+    inward /= np.maximum(np.linalg.norm(inward, axis=-1, keepdims=True), 1e-12)
+    # signed distance of every hit to every edge's line, positive inside
+    signed = np.einsum("mkj,rmkj->rmk", inward, hits[:, None, None, :] - quad[None])
+    inside = signed.min(axis=-1) >= -tolerance
+    nearer = silhouettes.depth[useful][solid][None, :] > depth[:, None] + margin
+    return (inside & nearer).any(axis=1)
 
 
 def twins(origins, widths, *, distance_px: float, width_ratio: float) -> np.ndarray:

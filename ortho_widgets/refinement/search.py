@@ -33,7 +33,7 @@ from ..base_mesh.boundaries import (
 )
 from .additions import apply_additions
 from .marks import part_edges
-from .occlusion import Segments, nearer_owner, part_segments, polyline_distance, twins
+from .occlusion import Silhouettes, hidden_hits, part_silhouette, polyline_distance, twins
 from .regions import RegionMap, region_map
 from .settings import RefinementSettings
 
@@ -115,7 +115,7 @@ def _continuation_reach(distance, visible, fallback: float) -> np.ndarray:
     return reach
 
 
-def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoundaries, positions,
+def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoundaries, positions, tangents,
                 other_widths, capped, settings: RefinementSettings) -> list:
     """Refine the boundaries of every part in one view, in place (see the module).
 
@@ -126,7 +126,7 @@ def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoun
     field : the view's edges
     parts : the c document parts, in the order of ``boundaries``
     boundaries : the view's :class:`ViewBoundaries` from the base search; distance and source are updated
-    positions : (c, s, 3) float, skeleton samples (world)
+    positions, tangents : (c, s, 3) float, skeleton samples (world) and their unit tangents
     other_widths : (c,) float, each part's width in the other view (world units, NaN if unknown)
     capped : (c, s) bool, samples inside a cap that an erosion stroke redraws
         (:func:`~ortho_widgets.refinement.erosion.cap_samples`): left to the interpolation
@@ -177,13 +177,16 @@ def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoun
     overlap = (lo[:, None] <= hi[None]).all(axis=-1) & (hi[:, None] >= lo[None]).all(axis=-1)
     occluders = (depth.max(axis=1)[None, :] > depth.min(axis=1)[:, None] + margin) & overlap & ~twin
     np.fill_diagonal(occluders, False)
-    max_step = 3.0 * np.linalg.norm(np.diff(vb.origins, axis=1), axis=-1) + 3.0  # (c, s - 1)
-    segments: dict[int, Segments] = {}
+    # an end section seen obliquely: its depth half-width times how much the tangent points at the camera
+    tilt = np.abs(tangents[:, [0, -1]] @ camera.depth(np.eye(3)))
+    end_height = 0.5 * np.nan_to_num(other_widths)[:, None] * tilt * camera.pixels_per_unit
+    silhouettes: dict[int, Silhouettes] = {}
 
-    def outline(q: int) -> Segments:
-        if q not in segments:
-            segments[q] = part_segments(q, points[q], depth[q], max_step=max_step[q])
-        return segments[q]
+    def silhouette(q: int) -> Silhouettes:
+        if q not in silhouettes:
+            silhouettes[q] = part_silhouette(q, vb.origins[q], vb.directions[q], vb.distance[q], depth[q],
+                                             end_height=end_height[q])
+        return silhouettes[q]
 
     # 3. nearest part first; a part with nothing to pass and no strokes keeps its first hits
     first_stray = [stray[p][labels[p]].any() for p in range(c)]
@@ -191,7 +194,7 @@ def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoun
         if not (first_stray[p] or occluders[p].any() or edges[p] is not None or additions[p] or caps[p]
                 or capped[p].any()):
             continue
-        others = Segments.concatenate(outline(q) for q in np.flatnonzero(occluders[p]))
+        others = Silhouettes.concatenate(silhouette(q) for q in np.flatnonzero(occluders[p]))
         estimate = 0.5 * other_widths[p] * camera.pixels_per_unit
         distance, passed = _march_part(
             fields[p], maps[p], stray[p], None if edges[p] is None else edges[p].marked,
@@ -223,12 +226,11 @@ def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoun
         if additions[p]:
             apply_additions(additions[p], vb.origins[p], vb.directions[p], vb.distance[p], vb.source[p],
                             window=settings.addition_window)
-        points[p] = vb.origins[p][:, None] + sign[None, :, None] * vb.distance[p][..., None] * vb.directions[p][:, None]
-        segments.pop(p, None)
+        silhouettes.pop(p, None)
     return warnings
 
 
-def _march_part(field, regions, stray, marked, origins, directions, distance, depth, others: Segments,
+def _march_part(field, regions, stray, marked, origins, directions, distance, depth, others: Silhouettes,
                 settings: RefinementSettings, *, margin: float, diagonal: float, estimate: float):
     """March one part's rays on past ignored lines.
 
@@ -238,7 +240,7 @@ def _march_part(field, regions, stray, marked, origins, directions, distance, de
         label and its edge-mark pixels (or None)
     origins, directions : (r, 2) float, the part's rays; distance : (r,) float, their first hits
     depth : (r,) float, the depth of each ray's skeleton sample
-    others : the outlines of the parts that may hide this one
+    others : the silhouettes of the parts that may hide this one
     estimate : pixels, the part's half width in the other view (the past-occluder search goes
         ``settings.occluded_reach`` times as far as the larger of this and the visible distances)
 
@@ -257,8 +259,8 @@ def _march_part(field, regions, stray, marked, origins, directions, distance, de
         skip = stray[_ink_labels(regions, hits, directions[ray])]
         hidden = np.zeros(len(ray), bool)
         if len(others):
-            hidden = nearer_owner(hits, depth[ray], others, tolerance=settings.outline_tolerance_px,
-                                  margin=margin)
+            hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px,
+                                 margin=margin)
         skip |= hidden
         if marked is not None:
             on_mark, inside = pixel_values(marked, hits)

@@ -25,6 +25,8 @@ from .toolbar import Toolbar
 
 #: canvas display width (CSS pixels) when a view is shown alone, and beside the other view and the preview
 CANVAS_WIDTH = {"alone": 640, "beside": 360}
+#: 3D preview size (CSS pixels) alone (V3D) and beside the views
+PREVIEW_SIZE = {"alone": 640, "beside": 360}
 #: mesh formats of the download, with their MIME types
 EXPORTS = {"glb": "model/gltf-binary", "obj": "model/obj", "stl": "model/stl"}
 _WIDE = Layout(width="auto")
@@ -54,7 +56,8 @@ class Studio(VBox):
         for canvas in self.canvases.values():
             canvas.on_action(self.perform)
             canvas.canvas.on_msg(lambda _, content, buffers, canvas=canvas: setattr(self, "_active", canvas))
-        self.preview = Preview3D(model, state=self.state, theme=theme)
+        self.preview = Preview3D(model, state=self.state, theme=theme, width=PREVIEW_SIZE["beside"],
+                                 height=PREVIEW_SIZE["beside"])
         self.toolbar = Toolbar(model, self.state, self.perform, preview=self.preview)
         self.status = HTML()
         self.path = Text(value=str(path), description="File", layout=Layout(width="320px"))
@@ -238,7 +241,7 @@ class Studio(VBox):
             canvas.layout.display = None if view in shown else "none"
             canvas.canvas.layout.width = f"{width}px"
         self.preview.layout.display = None if mode in ("V3D", "all") else "none"
-        size = 640 if mode == "V3D" else 360
+        size = PREVIEW_SIZE["alone" if mode == "V3D" else "beside"]
         self.preview.renderer.width = self.preview.renderer.height = size
 
     def _show_status(self, change=None) -> None:

@@ -9,6 +9,7 @@ import socket
 import subprocess
 import sys
 import time
+import urllib.error
 import urllib.request
 from pathlib import Path
 
@@ -49,10 +50,15 @@ def _get_json(url: str):
 
 
 class JupyterServer:
-    """One ``jupyter lab`` process on 127.0.0.1 with its own folders; ``url`` is its base URL."""
+    """One ``jupyter lab`` process on 127.0.0.1 with its own folders; ``url`` is its base URL.
 
-    def __init__(self, base: Path):
+    ``command`` replaces the server's command line (``{port}`` and ``{root}`` are filled in) and ``ready`` is the
+    path that answers once it serves: :func:`voila_app` runs ``ortho-widgets studio`` this way.
+    """
+
+    def __init__(self, base: Path, command: list | None = None, ready: str = "/api/status", env: dict | None = None):
         self.base = base
+        self.ready = ready
         self.root = base / "root"
         self.port = _free_port()
         self.url = f"http://127.0.0.1:{self.port}"
@@ -69,6 +75,7 @@ class JupyterServer:
             (base / name).mkdir(parents=True, exist_ok=True)
             self.env[variable] = str(base / name)
         self.env["JUPYTER_PLATFORM_DIRS"] = "1"
+        self.env.update(env or {})
         self.runtime = base / "runtime"
         for name, settings in LAB_SETTINGS.items():
             path = base / "settings" / name
@@ -78,43 +85,46 @@ class JupyterServer:
             shutil.copytree(NOTEBOOKS, self.root, ignore=shutil.ignore_patterns(".ipynb_checkpoints"))
         self.root.mkdir(exist_ok=True)
         self.log = open(base / "server.log", "wb")  # noqa: SIM115 (closed in stop())
+        command = command or [
+            sys.executable,
+            "-m",
+            "jupyterlab",
+            "--no-browser",
+            "--ServerApp.ip=127.0.0.1",
+            "--ServerApp.port={port}",
+            "--ServerApp.port_retries=0",
+            "--IdentityProvider.token=",
+            "--ServerApp.password=",
+            "--ServerApp.allow_root=True",
+            "--ServerApp.disable_check_xsrf=True",
+            "--ServerApp.root_dir={root}",
+            "--LabApp.news_url=None",
+            "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
+            "--LabApp.expose_app_in_browser=True",
+            "--JupyterNotebookApp.expose_app_in_browser=True",
+        ]
         self.process = subprocess.Popen(
-            [
-                sys.executable,
-                "-m",
-                "jupyterlab",
-                "--no-browser",
-                "--ServerApp.ip=127.0.0.1",
-                f"--ServerApp.port={self.port}",
-                "--ServerApp.port_retries=0",
-                "--IdentityProvider.token=",
-                "--ServerApp.password=",
-                "--ServerApp.allow_root=True",
-                "--ServerApp.disable_check_xsrf=True",
-                f"--ServerApp.root_dir={self.root}",
-                "--LabApp.news_url=None",
-                "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate",
-                "--LabApp.expose_app_in_browser=True",
-                "--JupyterNotebookApp.expose_app_in_browser=True",
-            ],
+            [part.format(port=self.port, root=self.root) for part in command],
             env=self.env,
             cwd=self.root,
             stdout=self.log,
             stderr=subprocess.STDOUT,
         )
-        self._wait_ready()
+        self._wait_ready(command)
 
-    def _wait_ready(self) -> None:
+    def _wait_ready(self, command) -> None:
         deadline = time.monotonic() + TIMEOUT
         while time.monotonic() < deadline:
             if self.process.poll() is not None:
-                raise RuntimeError(f"jupyter lab exited with {self.process.returncode}:\n{self.server_log()}")
+                raise RuntimeError(f"{command[2]} exited with {self.process.returncode}:\n{self.server_log()}")
             try:
-                _get_json(f"{self.url}/api/status")
-                return
+                with urllib.request.urlopen(self.url + self.ready, timeout=10):  # noqa: S310 (127.0.0.1 only)
+                    return
+            except urllib.error.HTTPError:
+                return  # it answers
             except OSError:
                 time.sleep(0.25)
-        raise RuntimeError(f"jupyter lab did not answer on {self.url} in {TIMEOUT} s:\n{self.server_log()}")
+        raise RuntimeError(f"{command[2]} did not answer on {self.url} in {TIMEOUT} s:\n{self.server_log()}")
 
     def server_log(self) -> str:
         """The server's output so far (for failure messages)."""
@@ -181,15 +191,17 @@ class Lab:
         return target.relative_to(self.server.root).as_posix()
 
     def open(self, path: str, ui: str = "lab") -> None:
-        """Open a notebook in JupyterLab (``ui="lab"``), Notebook 7 (``"notebook"``) or Voila (``"voila"``)."""
+        """Open a notebook in JupyterLab (``ui="lab"``), Notebook 7 (``"notebook"``) or Voila (``"voila"``), or
+        the page of a standalone Voila app (``"app"``, ``path`` relative to its root URL)."""
         self.ui, self.path = ui, path
         url = {
             "lab": f"{self.server.url}/lab/tree/{path}?reset",
             "notebook": f"{self.server.url}/notebooks/{path}",
             "voila": f"{self.server.url}/voila/render/{path}",
+            "app": f"{self.server.url}/{path}",
         }[ui]
         self.page.goto(url)
-        if ui == "voila":
+        if ui in ("voila", "app"):
             return
         self.page.wait_for_selector(self.panel_selector + " .jp-Cell", state="attached")
         self.wait_kernel_idle()
@@ -215,6 +227,17 @@ class Lab:
             time.sleep(0.25)
         raise AssertionError(f"no kernel for {self.path!r} in /api/sessions after {TIMEOUT} s")
 
+    def connection_file(self) -> Path:
+        """The open notebook's kernel connection file (Voila's kernels have no session: its newest kernel)."""
+        if self.ui not in ("voila", "app"):
+            return self.server.runtime / f"kernel-{self.kernel_id()}.json"
+        deadline = time.monotonic() + TIMEOUT
+        while not (found := sorted(self.server.runtime.rglob("kernel-*.json"), key=lambda p: p.stat().st_mtime)):
+            if time.monotonic() > deadline:
+                raise AssertionError(f"no kernel connection file in {self.server.runtime} after {TIMEOUT} s")
+            time.sleep(0.25)
+        return found[-1]
+
     def wait_kernel_idle(self) -> None:
         """Poll ``/api/kernels`` until the notebook's kernel says idle ("Run All" before that runs nothing)."""
         kernel = self.kernel_id()
@@ -238,7 +261,7 @@ class Lab:
         """A blocking jupyter_client connected to the notebook's kernel through its connection file."""
         from jupyter_client import BlockingKernelClient
 
-        client = BlockingKernelClient(connection_file=str(self.server.runtime / f"kernel-{self.kernel_id()}.json"))
+        client = BlockingKernelClient(connection_file=str(self.connection_file()))
         client.load_connection_file()
         client.start_channels()
         client.wait_for_ready(timeout=TIMEOUT)
@@ -296,7 +319,7 @@ class Lab:
 
     def wait_output(self, marker: str, *, timeout: float = TIMEOUT) -> None:
         """Wait until an output area (not a cell's source) of the notebook in front contains ``marker``."""
-        scope = "" if self.ui == "voila" else self.panel_selector + " "
+        scope = "" if self.ui in ("voila", "app") else self.panel_selector + " "
         self.page.locator(f"{scope}.jp-OutputArea-output", has_text=marker).first.wait_for(
             state="attached", timeout=timeout * 1000
         )

@@ -47,6 +47,23 @@ def jupyter_server(tmp_path_factory):
 
 
 @pytest.fixture(scope="session")
+def voila_app(tmp_path_factory):
+    """``ortho-widgets studio`` (Voila on the bundled sample) on a free port; its kernels' connection files are
+    under its temporary folder (Voila keeps them in a ``voila_*`` folder of ``TMPDIR``)."""
+    base = tmp_path_factory.mktemp("voila-app")
+    (base / "tmp").mkdir()
+    app = JupyterServer(
+        base,
+        command=[sys.executable, "-m", "ortho_widgets", "studio", "--no-browser", "--port={port}"],
+        ready="/voila/static/",
+        env={"TMPDIR": str(base / "tmp")},
+    )
+    app.runtime = base / "tmp"
+    yield app
+    app.stop()
+
+
+@pytest.fixture(scope="session")
 def browser_context(tmp_path_factory):
     """A headless Chromium persistent context on a fresh profile folder (Playwright, sync API)."""
     if not CHROMIUM.exists():
@@ -71,20 +88,31 @@ def _test_name(request) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "_", request.node.name).strip("_")
 
 
-@pytest.fixture
-def lab(request, jupyter_server, browser_context):
-    """A :class:`Lab` on a new tab; its screenshots go to ``test-artifacts/browser/<test>/``."""
+def _tab(request, server, context):
     artifacts = ARTIFACTS / _test_name(request)
     shutil.rmtree(artifacts, ignore_errors=True)
     artifacts.mkdir(parents=True)
-    page = browser_context.new_page()
-    session = Lab(page, jupyter_server, artifacts)
+    page = context.new_page()
+    session = Lab(page, server, artifacts)
     yield session
     (artifacts / "console.txt").write_text("\n".join(session.console), encoding="utf-8")
-    if request.node.rep_call.failed if hasattr(request.node, "rep_call") else False:
+    report = getattr(request.node, "rep_call", None)
+    if report is not None and report.failed:
         session.shot("failure")
     page.close()
+
+
+@pytest.fixture
+def lab(request, jupyter_server, browser_context):
+    """A :class:`Lab` on a new tab of the JupyterLab server; screenshots go to ``test-artifacts/browser/<test>/``."""
+    yield from _tab(request, jupyter_server, browser_context)
     jupyter_server.shutdown_sessions()
+
+
+@pytest.fixture
+def app_tab(request, voila_app, browser_context):
+    """A :class:`Lab` on a new tab of the ``ortho-widgets studio`` Voila app (open it with ``ui="app"``)."""
+    yield from _tab(request, voila_app, browser_context)
 
 
 @pytest.hookimpl(wrapper=True, tryfirst=True)

@@ -22,14 +22,15 @@ MIN_MESH = 0.05
 class StudioPage:
     """Drive the quickstart's ``studio`` through a :class:`Lab` tab (JupyterLab, Notebook 7 or Voila)."""
 
-    def __init__(self, lab: Lab, ui: str = "lab", path: str = QUICKSTART):
+    def __init__(self, lab: Lab, ui: str = "lab", path: str = QUICKSTART, ready: str | None = READY):
         self.lab = lab
         lab.open(path, ui=ui)
-        if ui != "voila":
+        if ui in ("lab", "notebook"):
             lab.run_all()
-        lab.wait_output(READY)
+        if ready is not None:
+            lab.wait_output(ready)
         self.page = lab.page
-        scope = lab.page if ui == "voila" else lab.panel
+        scope = lab.page if ui in ("voila", "app") else lab.panel
         self.canvas = {"front": scope.locator(CANVASES).nth(0), "side": scope.locator(CANVASES).nth(1)}
         self.webgl = scope.locator(WEBGL).first
         self.webgl.wait_for()
@@ -79,6 +80,12 @@ class StudioPage:
         )
         return box[0] + cx * box[2] / width, box[1] + cy * box[3] / height
 
+    def css_pixel(self, view: str) -> float:
+        """How many image pixels of ``view`` one CSS pixel spans (mouse events land on whole CSS pixels)."""
+        zoom = self.lab.kernel_eval(f"studio.{view}.zoom")
+        width, css_width = self.canvas[view].evaluate("c => [c.width, c.getBoundingClientRect().width]")
+        return width / css_width / zoom
+
     def click(self, view: str, x: float, y: float) -> None:
         """Click the image pixel ``(x, y)`` of ``view``."""
         self.page.mouse.click(*self.page_point(view, x, y))
@@ -101,6 +108,15 @@ class StudioPage:
     def wait(self, expression: str, predicate, timeout: float = 30):
         """Wait until ``predicate(value of expression in the kernel)`` holds; returns the value."""
         return self.lab.wait_kernel(expression, predicate, timeout=timeout)
+
+
+def mesh_inside(image: np.ndarray, *, border: int = 2) -> bool:
+    """True when no foreground pixel of an (h, w, 3) preview touches its ``border``-pixel frame (nothing cut)."""
+    frame = np.ones(image.shape[:2], bool)
+    frame[border:-border, border:-border] = False
+    background = image[0, 0].astype(int)
+    ink = np.abs(image.astype(int) - background).max(axis=2) > 12
+    return not bool((ink & frame).any())
 
 
 def changed_pixels(before: np.ndarray, after: np.ndarray, *, tolerance: int = 24) -> int:

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from browser_harness import foreground
-from studio_page import MIN_INK, MIN_MESH, StudioPage, changed_pixels
+from studio_page import MIN_INK, MIN_MESH, StudioPage, changed_pixels, mesh_inside
 
 #: the key points of the stroke being clicked, or None
 PENDING = "studio.state.pending and studio.state.pending.points"
@@ -20,6 +20,7 @@ def test_both_canvases_show_the_drawing_and_the_preview_shows_the_mesh(lab):
         lab.shot(f"02-{view}", studio.canvas[view])
     mesh = studio.preview("03-preview")
     assert foreground(mesh) > MIN_MESH * mesh.shape[0] * mesh.shape[1]
+    assert mesh_inside(mesh), "the camera does not frame the whole character"
 
 
 def test_clicks_add_key_points_enter_makes_a_part_drag_rerenders_and_z_undoes(lab):
@@ -28,17 +29,19 @@ def test_clicks_add_key_points_enter_makes_a_part_drag_rerenders_and_z_undoes(la
     arm = lab.kernel_eval(
         "studio.model.document.part('arm_l').alignment['front'].tolist()",
     )
+    before = studio.preview("00-before")
     lab.kernel_eval("studio.model.remove_part('arm_l')")
     studio.wait("studio.model.document.part_names", lambda names: "arm_l" not in names)
-    without_arm = studio.wait_preview_change(studio.preview("00-before"), "01-without-arm")
+    without_arm = studio.wait_preview_change(before, "01-without-arm")
     lab.shot("01-without-arm-page")
 
     # alignment mode: each click adds a key point at the clicked pixel
     assert lab.kernel_eval("studio.model.tool") == "alignment"
+    tolerance = studio.css_pixel("front")
     for count, (x, y) in enumerate(arm, start=1):
         studio.click("front", x, y)
         pending = studio.wait(PENDING, lambda points, count=count: points and len(points) == count)
-        assert np.allclose(pending[-1], (x, y), atol=1.0), (pending[-1], (x, y))
+        assert np.allclose(pending[-1], (x, y), atol=tolerance), (pending[-1], (x, y))
     lab.shot("02-key-points")
 
     # Enter ends the stroke: a new part, and the preview shows it
@@ -52,11 +55,11 @@ def test_clicks_add_key_points_enter_makes_a_part_drag_rerenders_and_z_undoes(la
     # the edit tool (V): drag the new part's elbow; the preview re-renders; Z undoes the drag
     lab.page.keyboard.press("v")
     studio.wait("studio.model.tool", lambda tool: tool == "edit")
-    elbow = arm[1]
+    elbow = lab.kernel_eval(f"studio.model.document.part({new!r}).alignment['front'][1].tolist()")
     studio.drag("front", elbow, (elbow[0] + 40, elbow[1]))
     moved = studio.wait(
         f"studio.model.document.part({new!r}).alignment['front'][1].tolist()",
-        lambda point: abs(point[0] - elbow[0] - 40) < 2,
+        lambda point: abs(point[0] - elbow[0] - 40) <= tolerance,
     )
     assert abs(moved[1] - elbow[1]) < 1e-6  # the epipolar lock keeps the row
     dragged = studio.wait_preview_change(with_arm, "04-dragged")
@@ -64,7 +67,7 @@ def test_clicks_add_key_points_enter_makes_a_part_drag_rerenders_and_z_undoes(la
     lab.page.keyboard.press("z")
     studio.wait(
         f"studio.model.document.part({new!r}).alignment['front'][1].tolist()",
-        lambda point: np.allclose(point, elbow, atol=1.0),
+        lambda point: np.allclose(point, elbow, atol=1e-6),
     )
     undone = studio.wait_preview_change(dragged, "05-undone")
     assert changed_pixels(with_arm, undone) < changed_pixels(with_arm, dragged)

@@ -1,0 +1,124 @@
+"""Speed of the reactive model: the update after moving one key point of one part of the 8-part sample.
+
+Each part of the bundled sample character in turn has its middle key point moved by one pixel (front
+view, epipolar lock on), back and forth; the model re-runs what the move touched and publishes the new
+meshes. Three models: the default (the whole overlap component of the moved part is reconstructed, so
+every mesh equals a full reconstruction's), ``follow_overlaps=False`` (the moved part only) and
+``refine=False`` (base meshes only). Prints the figures and writes them into docs/benchmarks.md
+(section "model_update"). Run from the repository root:
+
+    python benchmarks/model_update.py
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+from report import machine, write_section  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+
+from ortho_widgets.config import Resolution
+from ortho_widgets.data import sample_document
+from ortho_widgets.model import Model
+
+TARGET_MS = 5.0
+#: the model's own share of an update (checks, history, which parts to re-run, the merged mesh)
+OVERHEAD_TARGET_MS = 1.0
+MOVES = 21
+WARMUP = 2
+MODES = {
+    "default (overlap component, exact)": {},
+    "moved part only (follow_overlaps=False)": {"follow_overlaps": False},
+    "base mesh only (refine=False)": {"refine": False},
+}
+
+
+def moves(model: Model, name: str, count: int) -> list[dict]:
+    """Move key point 1 of part ``name`` one pixel back and forth ``count`` times; per-move figures."""
+    index = min(1, len(model.document.part(name).alignment["front"]) - 1)
+    x, y = model.document.part(name).alignment["front"][index]
+    figures = []
+    for step in range(count + WARMUP):
+        start = time.perf_counter()
+        if not model.move_point(name, "front", index, (x + (1.0 if step % 2 == 0 else 0.0), y)):
+            raise RuntimeError(f"moving a key point of {name!r} was rejected: {model.error}")
+        wall = (time.perf_counter() - start) * 1e3
+        if step >= WARMUP:
+            figures.append({"wall": wall, "update": model.last_update_ms, "model": model.timings["model"],
+                            "reconstruct": model.timings["total"], "rerun": len(model.rerun)})
+    return figures
+
+
+def drag_step_ms(model: Model, name: str, count: int = 50) -> float:
+    """Median cost of one move inside ``Model.hold()`` (a drag: checked and shown, meshes deferred)."""
+    x, y = model.document.part(name).alignment["front"][1]
+    times = []
+    with model.hold():
+        for step in range(count):
+            start = time.perf_counter()
+            model.move_point(name, "front", 1, (x + (step % 3), y))
+            times.append((time.perf_counter() - start) * 1e3)
+    return statistics.median(times)
+
+
+def median(figures: list[dict], key: str) -> float:
+    return statistics.median(f[key] for f in figures)
+
+
+def main() -> None:
+    resolution = Resolution()
+    doc = sample_document()
+    names = doc.part_names
+    results = {}
+    for mode, options in MODES.items():
+        model = Model(doc, **options)
+        results[mode] = {name: moves(model, name, MOVES) for name in names}
+    drag = drag_step_ms(Model(doc), "arm_r")
+
+    lines = [
+        "## The model update",
+        "",
+        f"`python benchmarks/model_update.py` on {machine()}; the bundled sample character ({len(names)} parts, "
+        f"560 x 560 drawings) at the default resolution ({resolution.samples} sections x {resolution.ring} "
+        f"vertices per part). Each part in turn has its middle key point moved by one pixel, {MOVES} times "
+        "(`Model.move_point`, epipolar lock on); figures are medians over all parts' moves. *update* is "
+        "`Model.last_update_ms` (from the call to the new meshes, before observers run), *reconstruction* "
+        "the `reconstruct()` calls inside it, *model* the rest (checks, history, which parts to re-run, the "
+        "merged mesh).",
+        "",
+        "| model | parts re-run | update (ms) | reconstruction (ms) | model (ms) | "
+        f"update < {TARGET_MS:.0f} ms | model < {OVERHEAD_TARGET_MS:.0f} ms |",
+        "| --- | ---: | ---: | ---: | ---: | --- | --- |",
+    ]
+    print(f"{'model':42s} {'re-run':>6s} {'update':>8s} {'recon':>8s} {'model':>8s}")
+    for mode, per_part in results.items():
+        pooled = [f for figures in per_part.values() for f in figures]
+        update, model_ms = median(pooled, "update"), median(pooled, "model")
+        lines.append(
+            f"| {mode} | {median(pooled, 'rerun'):.0f} | {update:.2f} | {median(pooled, 'reconstruct'):.2f} | "
+            f"{model_ms:.2f} | {'yes' if update < TARGET_MS else 'NO'} | "
+            f"{'yes' if model_ms < OVERHEAD_TARGET_MS else 'NO'} |"
+        )
+        print(f"{mode:42s} {median(pooled, 'rerun'):6.0f} {update:8.2f} {median(pooled, 'reconstruct'):8.2f} "
+              f"{model_ms:8.2f}")
+    lines += [
+        "",
+        "Per part (update ms; parts re-run in brackets):",
+        "",
+        "| part | " + " | ".join(results) + " |",
+        "| --- | " + " | ".join("---:" for _ in results) + " |",
+    ]
+    for name in names:
+        cells = [f"{median(per_part[name], 'update'):.2f} ({median(per_part[name], 'rerun'):.0f})"
+                 for per_part in results.values()]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+        print(f"  {name:10s} " + "  ".join(cells))
+    lines += ["", f"One move inside `Model.hold()` (a drag: checked and shown, meshes deferred to the end): "
+              f"{drag:.3f} ms median."]
+    print(f"one move inside a hold: {drag:.3f} ms")
+    path = write_section("model_update", "\n".join(lines))
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
