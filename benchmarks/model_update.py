@@ -24,7 +24,7 @@ from ortho_widgets.model import Model
 TARGET_MS = 5.0
 #: the model's own share of an update (checks, history, which parts to re-run, the merged mesh)
 OVERHEAD_TARGET_MS = 1.0
-MOVES = 21
+MOVES = 31
 WARMUP = 2
 MODES = {
     "default (overlap component, exact)": {},
@@ -113,8 +113,18 @@ def main() -> None:
                  for per_part in results.values()]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
         print(f"  {name:10s} " + "  ".join(cells))
-    lines += ["", f"One move inside `Model.hold()` (a drag: checked and shown, meshes deferred to the end): "
-              f"{drag:.3f} ms median."]
+    lines += [
+        "",
+        f"One move inside `Model.hold()` (a drag: checked and shown, meshes deferred to the end): {drag:.3f} ms "
+        "median.",
+        "",
+        "The default re-runs the moved part's whole overlap component (7 of the sample's 8 parts; the head "
+        "stands alone) because the refinement's occlusion compares the parts reconstructed together: the "
+        "torso reconstructed alone comes out about 20 % thinner than in a full reconstruction. Parts whose "
+        "mesh comes out the same keep their object, so the preview re-sends only the moved part's. Re-running "
+        "the moved part only meets the target but is wrong where occlusion matters (`docs/notes/model.md`). "
+        "The machine was shared with other jobs; repeated runs differ by up to about 40 %.",
+    ]
     print(f"one move inside a hold: {drag:.3f} ms")
     path = write_section("model_update", "\n".join(lines))
     print(f"wrote {path}")

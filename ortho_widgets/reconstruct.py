@@ -194,10 +194,10 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         world[view] = fill_missing(vb.world(), skeletons.t)
     for index, name in enumerate(skeletons.names):
         # hidden samples (OCCLUDED) are the refinement's to report
-        missing = {
-            view: (np.isnan(boundaries[view].distance[index]) & (boundaries[view].source[index] != Source.OCCLUDED)).mean()
-            for view in VIEW_NAMES
-        }
+        missing = {}
+        for view in VIEW_NAMES:
+            vb = boundaries[view]
+            missing[view] = (np.isnan(vb.distance[index]) & (vb.source[index] != Source.OCCLUDED)).mean()
         for view in VIEW_NAMES:
             if missing[view] > 0.5:
                 warnings.append(

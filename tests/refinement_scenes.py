@@ -7,12 +7,16 @@ plane, ``(h, Y)`` world units, and drawn as the outline of its filled pixels (``
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import cv2
 import numpy as np
-from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, cameras, line_drawing
+import trimesh
+from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, cameras, elliptic_tube, line_drawing
 
 from ortho_widgets.document import Document, Mark, Part, Stroke
 from ortho_widgets.geometry.raster import iou, mesh_silhouette
+from ortho_widgets.synth import draw_views
 
 VIEWS = ("front", "side")
 
@@ -45,8 +49,14 @@ def dome_outline(half_width: float, y1: float, dome: float, n: int = 24, *, belo
 
 def bevelled_front(half_width: float, y0: float, y_mid: float, slope: float) -> np.ndarray:
     """Outline (h, Y) of a tube cut at the top by the plane ``Y = y_mid + slope * X``, seen from the front."""
-    return np.array([[-half_width, y0], [half_width, y0], [half_width, y_mid + slope * half_width],
-                     [-half_width, y_mid - slope * half_width]])
+    return np.array(
+        [
+            [-half_width, y0],
+            [half_width, y0],
+            [half_width, y_mid + slope * half_width],
+            [-half_width, y_mid - slope * half_width],
+        ]
+    )
 
 
 def bevelled_side(half_depth: float, half_width: float, y0: float, y_mid: float, slope: float, n: int = 400):
@@ -59,8 +69,9 @@ def bevelled_side(half_depth: float, half_width: float, y0: float, y_mid: float,
 
 def document(masks: dict, parts) -> Document:
     """A document whose two drawings are the outlines of ``masks`` (view -> (H, W) bool), with ``parts``."""
-    doc = Document.from_images(line_drawing(masks["front"]), line_drawing(masks["side"]), origin=ORIGIN,
-                               pixels_per_unit=PIXELS_PER_UNIT)
+    doc = Document.from_images(
+        line_drawing(masks["front"]), line_drawing(masks["side"]), origin=ORIGIN, pixels_per_unit=PIXELS_PER_UNIT
+    )
     doc.parts.extend(parts)
     return doc
 
@@ -98,7 +109,83 @@ def face_problems(mesh, inside) -> tuple[int, int]:
     return int(np.count_nonzero(area < 1e-12)), int(np.count_nonzero(inward))
 
 
+@dataclass
+class Figure:
+    """A z-buffered drawing of several known tubes (an occluding contour is drawn where one passes over
+    another) and a document with one part per tube, its alignment strokes on the tube's axis."""
+
+    doc: Document
+    cameras: object
+    truth: dict
+
+
+def figure(tubes: dict, size=SIZE) -> Figure:
+    """``tubes``: name -> ((n, 3) axis points, half width in X-Y, half depth in Z) or (axis, mesh), drawn
+    with :func:`ortho_widgets.synth.draw_views`; each part's alignment key points are 3 of its axis points."""
+    meshes = {name: spec[1] if len(spec) == 2 else elliptic_tube(*spec) for name, spec in tubes.items()}
+    drawings = draw_views(trimesh.util.concatenate(list(meshes.values())), size=size, pixels_per_unit=PIXELS_PER_UNIT)
+    doc = Document.from_images(
+        drawings.front, drawings.side, origin=drawings.origin, pixels_per_unit=drawings.pixels_per_unit
+    )
+    for name, spec in tubes.items():
+        axis = np.asarray(spec[0], dtype=np.float64)
+        keys = axis[[0, len(axis) // 2, -1]]
+        doc.parts.append(Part(name, {view: drawings.cameras[view].project(keys) for view in VIEWS}))
+    return Figure(doc, drawings.cameras, meshes)
+
+
+def section_tube(y, half_width, depth_front, depth_back, ring: int = 256) -> trimesh.Trimesh:
+    """A vertical tube along Y with flat ends whose sections are two half ellipses: half width
+    ``half_width`` in X, ``depth_front`` toward +Z and ``depth_back`` toward -Z (arrays over ``y``)."""
+    y = np.asarray(y, dtype=np.float64)
+    n = len(y)
+    angle = np.linspace(0.0, 2.0 * np.pi, ring, endpoint=False)
+    depth = np.where(np.sin(angle)[None, :] >= 0, np.asarray(depth_front)[:, None], np.asarray(depth_back)[:, None])
+    rings = np.stack(
+        (
+            np.broadcast_to(half_width * np.cos(angle), (n, ring)),
+            np.repeat(y[:, None], ring, 1),
+            depth * np.sin(angle)[None, :],
+        ),
+        axis=-1,
+    )
+    vertices = np.concatenate((rings.reshape(-1, 3), [[0.0, y[0], 0.0], [0.0, y[-1], 0.0]]))
+    i, k = np.meshgrid(np.arange(n - 1), np.arange(ring), indexing="ij")
+    a, b = (i * ring + k).ravel(), (i * ring + (k + 1) % ring).ravel()
+    k = np.arange(ring)
+    last = (n - 1) * ring
+    faces = np.concatenate(
+        (
+            np.column_stack((a, b, a + ring)),
+            np.column_stack((b, b + ring, a + ring)),
+            np.column_stack((np.full(ring, n * ring), (k + 1) % ring, k)),
+            np.column_stack((np.full(ring, n * ring + 1), last + k, last + (k + 1) % ring)),
+        )
+    )
+    mesh = trimesh.Trimesh(vertices, faces, process=False)
+    if mesh.volume < 0:
+        mesh.invert()
+    return mesh
+
+
+def vertical_axis(y0: float, y1: float, x: float = 0.0, z: float = 0.0, n: int = 80) -> np.ndarray:
+    """(n, 3) points of a vertical axis from height ``y0`` to ``y1``."""
+    y = np.linspace(y0, y1, n)
+    return np.column_stack((np.full(n, x), y, np.full(n, z)))
+
+
+def stroke(view: str, points, pair=None) -> Stroke:
+    """A stroke in ``view`` from (n, 2) world points of that view's plane (h, Y)."""
+    pair = cameras() if pair is None else pair
+    return Stroke(view, pair[view].plane_to_pixels(np.asarray(points, dtype=np.float64)))
+
+
 __all__ = [
+    "Figure",
+    "figure",
+    "section_tube",
+    "stroke",
+    "vertical_axis",
     "ORIGIN",
     "PIXELS_PER_UNIT",
     "SIZE",

@@ -307,6 +307,15 @@ def test_set_images_rebuilds_every_part_and_undoes_exactly(model, fatter):
         model.set_images()
 
 
+def test_set_images_from_a_file_keeps_a_relative_reference(model, fatter, tmp_path):
+    cv2 = pytest.importorskip("cv2")
+    cv2.imwrite(str(tmp_path / "side.png"), np.ascontiguousarray(fatter.side[:, :, ::-1]))
+    assert model.set_images(side=tmp_path / "side.png")
+    model.save(tmp_path / "doc.json")
+    assert Document.load(tmp_path / "doc.json").views["side"].image == "side.png"
+    assert Model.load(tmp_path / "doc.json", **FAST).document == model.document
+
+
 def test_set_calibration_keeps_the_epipolar_constraint(model):
     view = model.document.views["front"]
     assert model.set_calibration(pixels_per_unit=view.pixels_per_unit * 1.1)

@@ -505,7 +505,7 @@ def test_the_preview_rebuilds_a_geometry_when_faces_change_and_drops_removed_par
     preview.show(parts)
     assert preview.meshes["head"].geometry is not old and "foot_l" not in preview.meshes
     assert len(preview.meshes["head"].geometry.attributes["index"].array) == 3 * len(parts["head"].faces)
-    assert len(preview.scene.children) == 2 + len(parts)
+    assert len(preview.group.children) == len(parts)
 
 
 def test_preview_shading_wireframe_and_selected_only(model):

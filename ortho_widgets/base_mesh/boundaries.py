@@ -262,6 +262,9 @@ class ViewBoundaries:
     pixels_per_unit : (c, s) float, pixels per world unit along those directions
     distance : (c, s, 2) float, pixels from the skeleton to the boundary along +m and -m (NaN: none)
     source : (c, s, 2) int8, :class:`Source` codes
+    hidden : (c, s, 2, 2) float or None, for samples hidden behind nearer parts (``Source.OCCLUDED``):
+        pixels along the ray to the first and the last occluder line it met (NaN elsewhere, and where
+        the skeleton sample itself is covered); set by the refinement
     """
 
     origins: np.ndarray
@@ -269,6 +272,7 @@ class ViewBoundaries:
     pixels_per_unit: np.ndarray
     distance: np.ndarray
     source: np.ndarray
+    hidden: np.ndarray | None = None
 
     def points(self) -> np.ndarray:
         """(c, s, 2, 2) pixel positions of the boundary samples (+m side, -m side)."""

@@ -680,17 +680,24 @@ class Model(HasTraits):
 
     # -- internals: which parts to re-run ------------------------------------------------------------
     def _new_footprints(self, doc, geometry) -> dict:
-        """``self._footprints`` updated with the re-run parts' ``{view: (x0, y0, x1, y1)}`` pixel boxes."""
+        """``self._footprints`` updated with the re-run parts' ``{view: (x0, y0, x1, y1)}`` pixel boxes.
+
+        A footprint bounds the part's projected skeleton samples and its boundary samples in that view.
+        """
         footprints = dict(self._footprints)
+        names = list(geometry)
+        if not names:
+            return footprints
         cameras = doc.cameras
-        for name, part_geometry in geometry.items():
-            boxes = {}
-            for view in VIEW_NAMES:
-                points = np.concatenate((cameras[view].project(part_geometry.positions),
-                                         part_geometry.boundary_points[view].reshape(-1, 2)))
-                points = points[np.isfinite(points).all(axis=1)]
-                boxes[view] = np.concatenate((points.min(axis=0), points.max(axis=0)))
-            footprints[name] = boxes
+        positions = np.stack([geometry[name].positions for name in names])  # (c, s, 3)
+        boxes = {}
+        for view in VIEW_NAMES:
+            skeleton = cameras[view].project(positions.reshape(-1, 3)).reshape(len(names), -1, 2)
+            boundary = np.stack([geometry[name].boundary_points[view].reshape(-1, 2) for name in names])
+            points = np.concatenate((skeleton, boundary), axis=1)  # (c, k, 2), NaN where no boundary was found
+            boxes[view] = np.concatenate((np.fmin.reduce(points, axis=1), np.fmax.reduce(points, axis=1)), axis=1)
+        for i, name in enumerate(names):
+            footprints[name] = {view: boxes[view][i] for view in VIEW_NAMES}
         return footprints
 
     @staticmethod

@@ -34,8 +34,9 @@ def _widths(vb) -> np.ndarray:
     return out
 
 
-def refine_boundaries(doc, parts, cameras, fields, skeletons, boundaries, *,
-                      settings: RefinementSettings = SETTINGS) -> list:
+def refine_boundaries(
+    doc, parts, cameras, fields, skeletons, boundaries, *, settings: RefinementSettings = SETTINGS
+) -> list:
     """Refine every part's boundary samples in both views, in place; returns warnings naming the parts.
 
     ``boundaries[view].distance`` and ``.source`` are updated (see :mod:`.search`).
@@ -48,20 +49,31 @@ def refine_boundaries(doc, parts, cameras, fields, skeletons, boundaries, *,
     warnings = []
     for view in VIEW_NAMES:
         other = "side" if view == "front" else "front"
-        warnings += refine_view(view, cameras[view], fields[view], parts, boundaries[view],
-                                skeletons.positions, skeletons.tangents, widths[other], capped, settings)
+        warnings += refine_view(
+            view,
+            cameras[view],
+            fields[view],
+            parts,
+            boundaries[view],
+            skeletons.positions,
+            skeletons.tangents,
+            widths[other],
+            capped,
+            settings,
+        )
     return warnings
 
 
-def refine_sections(skeletons, boundaries, cameras, radii, *, floor: float,
-                    settings: RefinementSettings = SETTINGS) -> np.ndarray:
+def refine_sections(
+    skeletons, boundaries, cameras, radii, *, floor: float, settings: RefinementSettings = SETTINGS
+) -> np.ndarray:
     """(c, s, 4) semi-axes refined by Eq. 5 from the base mesh's ``radii`` (see :mod:`.fit`)."""
-    return fit_radii(skeletons, boundaries, radii, scale=cameras.front.pixels_per_unit, floor=floor,
-                     settings=settings)
+    return fit_radii(skeletons, boundaries, radii, scale=cameras.front.pixels_per_unit, floor=floor, settings=settings)
 
 
-def refine_meshes(doc, parts, cameras, fields, skeletons, boundaries, result, *, ring: int,
-                  settings: RefinementSettings = SETTINGS) -> None:
+def refine_meshes(
+    doc, parts, cameras, fields, skeletons, boundaries, result, *, ring: int, settings: RefinementSettings = SETTINGS
+) -> None:
     """Deform the end caps of parts with erosion strokes and record Eq. 5's residuals, in place.
 
     ``result.parts`` gets the edited meshes, ``result.warnings`` any problem, and ``result.fit`` the
@@ -71,7 +83,8 @@ def refine_meshes(doc, parts, cameras, fields, skeletons, boundaries, result, *,
     result.fit.update(contour_residuals(skeletons, boundaries, meshes, ring))
     for index, part in enumerate(parts):
         if getattr(part, "erosions", None):
-            mesh, warnings = erode_caps(part, index, cameras, skeletons, result.geometry[part.name],
-                                        result.parts[part.name], ring, settings)
+            mesh, warnings = erode_caps(
+                part, index, cameras, skeletons, result.geometry[part.name], result.parts[part.name], ring, settings
+            )
             result.parts[part.name] = mesh
             result.warnings.extend(warnings)

@@ -71,14 +71,18 @@ def cap_faces(start: int, outer: np.ndarray, steps: int, ring: int, *, first: bo
     rings = [np.asarray(outer)] + [start + j * ring + k for j in range(steps - 1)]
     centre = start + (steps - 1) * ring
     faces = []
-    for o, i in zip(rings[:-1], rings[1:]):
+    for o, i in zip(rings[:-1], rings[1:], strict=True):
         o1, i1 = np.roll(o, -1), np.roll(i, -1)
         if first:
             faces += [np.column_stack((i, o1, o)), np.column_stack((i, i1, o1))]
         else:
             faces += [np.column_stack((i, o, o1)), np.column_stack((i, o1, i1))]
     inner = rings[-1]
-    fan = (np.full(ring, centre), np.roll(inner, -1), inner) if first else (np.full(ring, centre), inner, np.roll(inner, -1))
+    fan = (
+        (np.full(ring, centre), np.roll(inner, -1), inner)
+        if first
+        else (np.full(ring, centre), inner, np.roll(inner, -1))
+    )
     faces.append(np.column_stack(fan))
     return np.concatenate(faces).astype(np.int64)
 
@@ -186,8 +190,9 @@ def cotangent_laplacian(vertices, faces) -> sp.csr_matrix:
         rows += [faces[:, i], faces[:, j]]
         cols += [faces[:, j], faces[:, i]]
     n = len(vertices)
-    w = sp.coo_matrix((np.maximum(np.concatenate(weights), 1e-3), (np.concatenate(rows), np.concatenate(cols))),
-                      shape=(n, n)).tocsr()
+    w = sp.coo_matrix(
+        (np.maximum(np.concatenate(weights), 1e-3), (np.concatenate(rows), np.concatenate(cols))), shape=(n, n)
+    ).tocsr()
     degree = np.asarray(w.sum(axis=1)).ravel()
     return (sp.identity(n, format="csr") - sp.diags(1.0 / np.maximum(degree, 1e-300)) @ w).tocsr()
 
@@ -384,8 +389,10 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
     def sound(candidate) -> bool:
         # each edited end is star-shaped from a point on its axis well inside the tube
         return all(
-            _face_check(candidate, faces[np.isin(faces, r).any(axis=1)], end.origin - 2.0 * radius * end.outward, length)
-            for end, r in zip(ends, regions)
+            _face_check(
+                candidate, faces[np.isin(faces, r).any(axis=1)], end.origin - 2.0 * radius * end.outward, length
+            )
+            for end, r in zip(ends, regions, strict=True)
             if end is not None
         )
 
@@ -446,7 +453,9 @@ def smooth_stroke(points, *, spacing: float = 1.0, sigma: float = 2.0) -> np.nda
     """(n, 2) stroke pixels resampled every ``spacing`` pixels and smoothed with a Gaussian of ``sigma``
     pixels along its length (ends kept): a hand-drawn stroke's jitter would otherwise fold the cap."""
     points = np.asarray(points, dtype=np.float64)
-    dense = _resample(points, max(int(np.ceil(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)) / spacing)) + 1, 2))
+    dense = _resample(
+        points, max(int(np.ceil(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)) / spacing)) + 1, 2)
+    )
     radius = int(np.ceil(3 * sigma / spacing))
     if len(dense) < 2 * radius + 1:
         return dense
@@ -475,8 +484,9 @@ def _strokes_by_end(part, cameras, centres, warnings) -> list:
     return chosen
 
 
-def _guess_end(end: _End, guess: np.ndarray, steps: int, spacing: float, settings: RefinementSettings,
-               name: str, warnings: list):
+def _guess_end(
+    end: _End, guess: np.ndarray, steps: int, spacing: float, settings: RefinementSettings, name: str, warnings: list
+):
     """Build one end's rotational guess (see the module); re-spaces ``guess``'s tube rings in place.
 
     Returns
@@ -526,8 +536,11 @@ def _guess_end(end: _End, guess: np.ndarray, steps: int, spacing: float, setting
                 handles.append(((j - 1) * ring + k, vertex))
                 continue
             offset = vertex - end.origin
-            target = (vertex + (side * profile[j, 0] - offset @ lateral) * lateral
-                      + (profile[j, 1] - offset @ end.outward) * end.outward)
+            target = (
+                vertex
+                + (side * profile[j, 0] - offset @ lateral) * lateral
+                + (profile[j, 1] - offset @ end.outward) * end.outward
+            )
             handles.append(((j - 1) * ring + k, target))
     handles.append((len(cap) - 1, apex))
     return cap, end.order[:base], handles

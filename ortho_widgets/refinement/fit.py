@@ -17,8 +17,11 @@ The objective, in pixels squared, is
 over the semi-axes r = B c, cubic B-splines along the skeleton (:mod:`.sections`); w weighs edges and
 marks by ``weight_edge``, addition strokes by ``weight_addition``, and samples with no boundary (hidden,
 interpolated, fallback) by 0, so that the spline interpolates them; r0 are the base mesh's semi-axes.
-It is solved by alternating sweeps over the front-measured (a) and the side-measured (b) semi-axes,
-each a batch of linear P-spline fits with the side support linearised (Gauss-Newton).
+A sample hidden behind nearer parts is free only beyond the first occluder its ray met (the paper
+before it showed no line): where the fitted contour comes nearer, the occluder becomes its target.
+It is solved by Gauss-Newton sweeps: the side support is linearised about the current semi-axes, and
+the four semi-axes of every part are then one batch of independent linear P-spline fits (one sweep
+when every side ray is perpendicular to e1, as for a part in the image plane of the front view).
 """
 
 from __future__ import annotations
@@ -33,6 +36,8 @@ from .settings import RefinementSettings
 
 #: a linearised side support whose derivative is below this gives no information on that semi-axis
 _FLAT = 1e-6
+#: |m_side . e1| above which a part's a and b semi-axes are fitted together (a^2 cos^2 > 0.04 % of the support)
+_COUPLED = 0.02
 
 
 def sample_weights(vb: ViewBoundaries, settings: RefinementSettings) -> np.ndarray:
@@ -49,8 +54,22 @@ def _quadrant_indices(cos, sin):
     return a_index, b_index
 
 
-def fit_radii(skeletons, boundaries: dict, radii, *, scale: float, floor: float,
-              settings: RefinementSettings) -> np.ndarray:
+def _hidden_floor(vb: ViewBoundaries) -> np.ndarray:
+    """(c, s, 2) world-unit lower bounds on the boundary samples of a view hidden behind nearer parts.
+
+    Between a visible skeleton sample and the first occluder its ray meets, the ray crossed the part's
+    own paper without a line: the hidden boundary lies at least that far (:attr:`ViewBoundaries.hidden`).
+    NaN where no bound applies (a boundary was found, or the skeleton itself is covered).
+    """
+    c, s = vb.distance.shape[:2]
+    if vb.hidden is None:
+        return np.full((c, s, 2), np.nan)
+    return np.where(np.isfinite(vb.distance), np.nan, vb.hidden[..., 0]) / vb.pixels_per_unit[..., None]
+
+
+def fit_radii(
+    skeletons, boundaries: dict, radii, *, scale: float, floor: float, settings: RefinementSettings
+) -> np.ndarray:
     """Refine the sections' semi-axes by Eq. 5 (see the module).
 
     Parameters
@@ -75,38 +94,68 @@ def fit_radii(skeletons, boundaries: dict, radii, *, scale: float, floor: float,
     cos, sin = dot(skeletons.m_side, e1), dot(skeletons.m_side, e2)
     a_index, b_index = _quadrant_indices(cos, sin)
     front, side = boundaries["front"], boundaries["side"]
-    front_d = np.nan_to_num(front.world())
-    side_d = np.nan_to_num(side.world())
-    front_w = sample_weights(front, settings)
-    side_w = sample_weights(side, settings)
+    target = {"front": np.nan_to_num(front.world()), "side": np.nan_to_num(side.world())}
+    weight = {"front": sample_weights(front, settings), "side": sample_weights(side, settings)}
+    floors = {"front": _hidden_floor(front), "side": _hidden_floor(side)}
+    floor_weight = {view: settings.weight_edge * boundaries[view].pixels_per_unit[..., None] ** 2 for view in floors}
     prior_w = settings.prior_weight * scale**2
+    hold_w = settings.end_hold * scale**2
     smoothing = settings.smoothing * scale**2
-    current = radii.copy()
     take = np.take_along_axis
-    # with every side ray perpendicular to e1 (cos = 0) the a and b problems are independent: one sweep
-    coupled = np.abs(cos * sin).max() > 1e-6
-    for _ in range(settings.fit_sweeps if coupled else 1):
-        steps = (((0, 1), a_index, cos, b_index, sin), ((2, 3), b_index, sin, a_index, cos))
-        for columns, index, factor, other_index, other_factor in steps:
-            own = take(current, index, axis=-1)
-            other = take(current, other_index, axis=-1)
-            support = np.hypot(own * factor[..., None], other * other_factor[..., None])
-            slope = own * factor[..., None] ** 2 / np.maximum(support, 1e-12)
+    one_hot = [(index[..., None] == np.arange(4)).astype(np.float64) for index in (a_index, b_index)]  # (c, s, 2, 4)
+
+    def contours(current):
+        """(c, s, 2) per view: where the section's contour lies along ±m_v (world units)."""
+        a, b = take(current, a_index, axis=-1), take(current, b_index, axis=-1)
+        return {"front": current[..., :2], "side": np.hypot(a * cos[..., None], b * sin[..., None])}
+
+    def sweep(current, parts):
+        """One Gauss-Newton sweep: the side support linearised, then a batch of P-spline fits."""
+        front_w, front_d = weight["front"][parts], target["front"][parts]
+        weights = np.concatenate((front_w, np.zeros_like(front_w)), axis=-1) + prior_w  # (p, s, 4)
+        values = np.concatenate((front_w * front_d, np.zeros_like(front_w)), axis=-1) + prior_w * radii[parts]
+        a, b = take(current[parts], a_index[parts], axis=-1), take(current[parts], b_index[parts], axis=-1)
+        cos_p, sin_p = cos[parts][..., None], sin[parts][..., None]
+        support = np.maximum(np.hypot(a * cos_p, b * sin_p), 1e-12)
+        side_w, side_d = weight["side"][parts], target["side"][parts]
+        # each side sample informs the a and the b of the quadrant it faces
+        for own, factor, hot in ((a, cos_p, one_hot[0][parts]), (b, sin_p, one_hot[1][parts])):
+            slope = own * factor**2 / support
             informative = np.abs(slope) > _FLAT
-            weight = np.where(informative, side_w * slope**2, 0.0)
-            target = own + np.where(informative, (side_d - support) / np.where(informative, slope, 1.0), 0.0)
-            values, weights = [], []
-            for q in columns:
-                w = prior_w + np.sum(np.where(index == q, weight, 0.0), axis=-1)
-                z = prior_w * radii[..., q] + np.sum(np.where(index == q, weight * target, 0.0), axis=-1)
-                if q < 2:  # the front view measures a+ and a- directly
-                    w = w + front_w[..., q]
-                    z = z + front_w[..., q] * front_d[..., q]
-                values.append(z / w)
-                weights.append(w)
-            fitted = basis.evaluate(basis.fit(np.concatenate(values), np.concatenate(weights), smoothing))
-            for j, q in enumerate(columns):
-                current[..., q] = np.maximum(fitted[j * c : (j + 1) * c], floor)
+            w = np.where(informative, side_w * slope**2, 0.0)
+            z = own + (side_d - support) / np.where(informative, slope, 1.0)
+            weights += np.einsum("csk,cskq->csq", w, hot)
+            values += np.einsum("csk,cskq->csq", w * z, hot)
+        # past a profile's first and last measured sample (a tip whose ray starts on the outline, a cap)
+        # the section holds on to the base mesh's value instead of following the spline's trend
+        measured = weights > 2.0 * prior_w
+        index = np.arange(s)[None, :, None]
+        first = np.where(measured.any(axis=1), np.argmax(measured, axis=1), 0)[:, None, :]
+        last = np.where(measured.any(axis=1), s - 1 - np.argmax(measured[:, ::-1], axis=1), s - 1)[:, None, :]
+        hold = ((index < first) | (index > last)) * hold_w
+        values = values + hold * radii[parts]
+        weights = weights + hold
+        profiles = (values / weights).transpose(0, 2, 1).reshape(-1, s)
+        fitted = basis.evaluate(basis.fit(profiles, weights.transpose(0, 2, 1).reshape(-1, s), smoothing))
+        current[parts] = np.maximum(fitted.reshape(len(parts), 4, s).transpose(0, 2, 1), floor)
+
+    current = radii.copy()
+    # where every side ray is (nearly) perpendicular to e1 the a and b problems are independent and one
+    # sweep solves them; later sweeps refit the parts where they are coupled, or where a hidden sample's
+    # contour came nearer than its first occluder (that sample then gets the occluder as its target)
+    coupled = np.abs(cos).max(axis=1) > _COUPLED
+    parts = np.arange(c)
+    for _ in range(settings.fit_sweeps):
+        sweep(current, parts)
+        active = np.zeros(c, bool)
+        for view, contour in contours(current).items():
+            violated = contour < floors[view] - 0.5 / scale
+            target[view] = np.where(violated, floors[view], target[view])
+            weight[view] = np.where(violated, floor_weight[view], weight[view])
+            active |= violated.any(axis=(1, 2))
+        parts = np.flatnonzero(coupled | active)
+        if not parts.size:
+            break
     return current
 
 

@@ -34,8 +34,7 @@ def rasterize_polylines(shape, polylines, thickness: int) -> np.ndarray:
     """
     canvas = np.zeros(tuple(int(v) for v in shape), np.uint8)
     scaled = [
-        np.round((np.asarray(points, dtype=np.float64) - 0.5) * (1 << _SHIFT)).astype(np.int32)
-        for points in polylines
+        np.round((np.asarray(points, dtype=np.float64) - 0.5) * (1 << _SHIFT)).astype(np.int32) for points in polylines
     ]
     if scaled:
         cv2.polylines(canvas, scaled, False, 1, int(max(thickness, 1)), cv2.LINE_8, _SHIFT)

@@ -13,7 +13,8 @@ the sample is left to the interpolation from the visible samples around it
 One exception: *twins*. Seen from the side, the far arm of a symmetric character lies exactly behind
 the near one; its own outline is hidden, and the near arm's outline is the best estimate of it. Two
 parts are twins in a view when their projected skeletons run together and their widths in the other
-view agree; a part keeps the hits it makes on its twin's outline.
+view agree; a part keeps the hits it makes on or inside its twin's silhouette, even where another
+nearer part would hide them.
 
 Pixel ``(x, y)``: x right, y down. Depths are world units toward the camera
 (:meth:`~ortho_widgets.geometry.cameras.Camera.depth`, larger is nearer).
@@ -27,28 +28,66 @@ import numpy as np
 
 #: samples in the running median that steadies a silhouette before it hides other parts
 _MEDIAN = 5
+#: a silhouette is at most this many times as wide as its median width
+_WIDEST = 2.0
 
 
 @dataclass(frozen=True)
 class Silhouettes:
-    """The parts' silhouettes in one view, as quadrilaterals between consecutive skeleton samples.
+    """The parts' silhouettes in one view, as convex quadrilaterals between consecutive skeleton samples.
 
     Attributes
     ----------
-    corners : (m, 4, 2) float, pixels, in order around each quadrilateral
+    normals : (m, 4, 2) float, the unit inward normals of each quadrilateral's four edges (pixels)
+    offsets : (m, 4) float, ``normals . corner`` of each edge's first corner: a point p is inside by
+        ``normals . p - offsets`` pixels from that edge (negative outside)
+    lo, hi : (m, 2) float, each quadrilateral's bounding box
     part : (m,) int, the part each quadrilateral belongs to
     depth : (m,) float, the depth of that part's skeleton there (world units, larger is nearer)
     """
 
-    corners: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
     part: np.ndarray
     depth: np.ndarray
+
+    @classmethod
+    def from_corners(cls, corners, part, depth) -> Silhouettes:
+        """From (m, 4, 2) corners in order around each quadrilateral; flat ones (no area) are dropped."""
+        corners = np.asarray(corners, dtype=np.float64)
+        following = np.roll(corners, -1, axis=1)
+        area = 0.5 * np.sum(corners[..., 0] * following[..., 1] - following[..., 0] * corners[..., 1], axis=1)
+        solid = np.abs(area) > 1e-6  # an end seen edge-on covers nothing
+        corners, following = corners[solid], following[solid]
+        edge = following - corners
+        normals = np.stack((-edge[..., 1], edge[..., 0]), axis=-1) * np.sign(area[solid])[:, None, None]
+        normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-12)
+        offsets = np.einsum("mkj,mkj->mk", normals, corners)
+        return cls(
+            normals,
+            offsets,
+            corners.min(axis=1),
+            corners.max(axis=1),
+            np.asarray(part)[solid],
+            np.asarray(depth, dtype=np.float64)[solid],
+        )
 
     @classmethod
     def concatenate(cls, pieces) -> Silhouettes:
         pieces = list(pieces)
         if not pieces:
-            return cls(np.zeros((0, 4, 2)), np.zeros(0, np.intp), np.zeros(0))
+            return cls(
+                np.zeros((0, 4, 2)),
+                np.zeros((0, 4)),
+                np.zeros((0, 2)),
+                np.zeros((0, 2)),
+                np.zeros(0, np.intp),
+                np.zeros(0),
+            )
+        if len(pieces) == 1:
+            return pieces[0]
         return cls(*(np.concatenate([getattr(p, f) for p in pieces]) for f in cls.__dataclass_fields__))
 
     def __len__(self) -> int:
@@ -56,10 +95,12 @@ class Silhouettes:
 
 
 def robust_widths(distance) -> np.ndarray:
-    """(s, 2) boundary distances with gaps filled along the skeleton, then a running median of ``_MEDIAN``.
+    """(s, 2) boundary distances with gaps filled along the skeleton, a running median of ``_MEDIAN``, and
+    at most ``_WIDEST`` times each side's median.
 
     A sample that stopped on a line inside its part (the ellipse of an end seen obliquely, a detail) or
-    found nothing does not dent the silhouette; at the ends the median is over the nearest samples.
+    found nothing does not dent the silhouette, and one that ran along a line does not stretch it; at the
+    ends the median is over the nearest samples.
     """
     distance = np.array(distance, dtype=np.float64)
     index = np.arange(len(distance))
@@ -67,11 +108,17 @@ def robust_widths(distance) -> np.ndarray:
         found = np.isfinite(distance[:, side])
         if found.any() and not found.all():
             distance[~found, side] = np.interp(index[~found], index[found], distance[found, side])
-    if len(distance) < _MEDIAN:
-        return distance
-    windows = np.median(np.lib.stride_tricks.sliding_window_view(distance, _MEDIAN, axis=0), axis=-1)
-    half = _MEDIAN // 2
-    return np.concatenate((np.repeat(windows[:1], half, axis=0), windows, np.repeat(windows[-1:], half, axis=0)))
+    if len(distance) >= _MEDIAN:
+        windows = np.partition(
+            np.lib.stride_tricks.sliding_window_view(distance, _MEDIAN, axis=0), _MEDIAN // 2, axis=-1
+        )[..., _MEDIAN // 2]
+        half = _MEDIAN // 2
+        distance = np.concatenate(
+            (np.repeat(windows[:1], half, axis=0), windows, np.repeat(windows[-1:], half, axis=0))
+        )
+    # a ray that ran along a line (an arm leaving the torso parallel to the rays) measured no width: a
+    # silhouette hides at most ``_WIDEST`` times its typical width
+    return np.minimum(distance, _WIDEST * np.median(distance, axis=0))
 
 
 def part_silhouette(part: int, origins, directions, distance, depth, *, end_height) -> Silhouettes:
@@ -83,12 +130,12 @@ def part_silhouette(part: int, origins, directions, distance, depth, *, end_heig
     origins : (s, 2) float, skeleton pixels; directions : (s, 2) float, unit pixel directions of +m
     distance : (s, 2) float, pixels to the boundary along +m and -m; NaN where none was found
     depth : (s,) float, the depth of the skeleton samples
-    end_height : (2,) float, pixels: how far the first and last end sections reach past their samples
-        along the skeleton (an end disc seen obliquely is an ellipse)
+    end_height : (2,) float, pixels: how far the first and last end sections reach along the skeleton's
+        image direction on either side of their samples (an end disc seen obliquely is an ellipse)
 
     Returns
     -------
-    :class:`Silhouettes`: s - 1 quadrilaterals between samples and one past each end (none for a side
+    :class:`Silhouettes`: s - 1 quadrilaterals between samples and one around each end (none for a side
     with no boundary at all)
     """
     width = robust_widths(distance)
@@ -97,14 +144,13 @@ def part_silhouette(part: int, origins, directions, distance, depth, *, end_heig
     plus = origins + width[:, :1] * directions
     minus = origins - width[:, 1:] * directions
     along = np.stack((plus[:-1], plus[1:], minus[1:], minus[:-1]), axis=1)
-    ends = []
-    for index, step, height in ((0, origins[0] - origins[1], end_height[0]),
-                                (-1, origins[-1] - origins[-2], end_height[1])):
-        out = step / max(np.linalg.norm(step), 1e-12) * height
-        ends.append([plus[index], plus[index] + out, minus[index] + out, minus[index]])
+    # at each end the section's projection: a box across the skeleton's image direction (the image
+    # perpendicular of +m), also for a part seen end-on, whose samples all project to one point
+    across = np.stack((-directions[[0, -1], 1], directions[[0, -1], 0]), axis=-1) * np.asarray(end_height)[:, None]
+    ends = [[plus[i] - u, plus[i] + u, minus[i] + u, minus[i] - u] for i, u in zip((0, -1), across, strict=True)]
     corners = np.concatenate((along, np.asarray(ends)))
     d = np.concatenate((0.5 * (depth[:-1] + depth[1:]), depth[[0, -1]]))
-    return Silhouettes(corners, np.full(len(corners), part, np.intp), d)
+    return Silhouettes.from_corners(corners, np.full(len(corners), part, np.intp), d)
 
 
 def hidden_hits(hits, depth, silhouettes: Silhouettes, *, tolerance: float, margin: float) -> np.ndarray:
@@ -125,32 +171,28 @@ def hidden_hits(hits, depth, silhouettes: Silhouettes, *, tolerance: float, marg
     -------
     hidden : (r,) bool
     """
+    return covered(hits, silhouettes, tolerance=tolerance, nearer_than=np.asarray(depth) + margin)
+
+
+def covered(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=None) -> np.ndarray:
+    """(r,) bool: the (r, 2) hits on or inside (within ``tolerance`` pixels) any of the silhouettes whose
+    depth there exceeds ``nearer_than`` (r,) (any silhouette when None)."""
     hits = np.asarray(hits, dtype=np.float64)
-    hidden = np.zeros(len(hits), bool)
+    result = np.zeros(len(hits), bool)
     if not len(hits) or not len(silhouettes):
-        return hidden
-    corners = silhouettes.corners
-    lo, hi = corners.min(axis=1) - tolerance, corners.max(axis=1) + tolerance
-    useful = (
-        (silhouettes.depth > depth.min() + margin)
-        & (hi >= hits.min(axis=0)).all(axis=1)
-        & (lo <= hits.max(axis=0)).all(axis=1)
+        return result
+    useful = ((silhouettes.hi + tolerance >= hits.min(axis=0)) & (silhouettes.lo - tolerance <= hits.max(axis=0))).all(
+        axis=1
     )
+    if nearer_than is not None:
+        useful &= silhouettes.depth > np.min(nearer_than)
     if not useful.any():
-        return hidden
-    quad = corners[useful]  # (m, 4, 2)
-    following = np.roll(quad, -1, axis=1)
-    area = 0.5 * np.sum(quad[..., 0] * following[..., 1] - following[..., 0] * quad[..., 1], axis=1)
-    solid = np.abs(area) > 1e-6  # a flat quadrilateral (an end seen edge-on) covers nothing
-    quad, following, area = quad[solid], following[solid], area[solid]
-    edge = following - quad
-    inward = np.stack((-edge[..., 1], edge[..., 0]), axis=-1) * np.sign(area)[:, None, None]
-    inward /= np.maximum(np.linalg.norm(inward, axis=-1, keepdims=True), 1e-12)
-    # signed distance of every hit to every edge's line, positive inside
-    signed = np.einsum("mkj,rmkj->rmk", inward, hits[:, None, None, :] - quad[None])
-    inside = signed.min(axis=-1) >= -tolerance
-    nearer = silhouettes.depth[useful][solid][None, :] > depth[:, None] + margin
-    return (inside & nearer).any(axis=1)
+        return result
+    normals, offsets = silhouettes.normals[useful], silhouettes.offsets[useful]
+    inside = (np.einsum("rj,mkj->rmk", hits, normals) - offsets[None]).min(axis=-1) >= -tolerance
+    if nearer_than is not None:
+        inside &= silhouettes.depth[useful][None, :] > np.asarray(nearer_than)[:, None]
+    return inside.any(axis=1)
 
 
 def twins(origins, widths, *, distance_px: float, width_ratio: float) -> np.ndarray:
@@ -180,7 +222,7 @@ def twins(origins, widths, *, distance_px: float, width_ratio: float) -> np.ndar
     swapped = np.linalg.norm(ends[:, None] - ends[None, :, ::-1], axis=-1).max(axis=-1)
     candidate = (np.minimum(same, swapped) <= distance_px) & (ratio <= width_ratio)
     np.fill_diagonal(candidate, False)
-    for p, q in zip(*np.nonzero(np.triu(candidate))):
+    for p, q in zip(*np.nonzero(np.triu(candidate)), strict=True):
         twin[p, q] = twin[q, p] = (
             max(_farthest(origins[p], origins[q]), _farthest(origins[q], origins[p])) <= distance_px
         )

@@ -60,9 +60,7 @@ class RegionMap:
         # ink-paper adjacency, looked up around the ink pixels only (the padding keeps +-1 in range)
         rows, cols = np.divmod(np.flatnonzero(padded), padded.shape[1])
         own = ink[rows, cols]
-        neighbours = np.concatenate(
-            [paper[rows + dy, cols + dx] for dy, dx in ((0, 1), (0, -1), (1, 0), (-1, 0))]
-        )
+        neighbours = np.concatenate([paper[rows + dy, cols + dx] for dy, dx in ((0, 1), (0, -1), (1, 0), (-1, 0))])
         owners = np.tile(own, 4)
         touching = neighbours > 0
         keys = np.unique(owners[touching].astype(np.int64) * n_paper + neighbours[touching])

@@ -33,7 +33,7 @@ from ..base_mesh.boundaries import (
 )
 from .additions import apply_additions
 from .marks import part_edges
-from .occlusion import Silhouettes, hidden_hits, part_silhouette, polyline_distance, twins
+from .occlusion import Silhouettes, covered, hidden_hits, part_silhouette, polyline_distance, twins
 from .regions import RegionMap, region_map
 from .settings import RefinementSettings
 
@@ -42,6 +42,8 @@ from .settings import RefinementSettings
 _PAST_INK = 3.0
 #: (px) ink labels are also read this far before and after a hit (a line centre between two pixels)
 _PROBE = 0.75
+#: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
+_END_ON = 0.9
 
 
 def _in_view(items, view: str) -> list:
@@ -102,21 +104,33 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
 
 
 def _continuation_reach(distance, visible, fallback: float) -> np.ndarray:
-    """(2 s,) the typical boundary distance of each ray's side.
+    """(2 s,) the visible boundary distance around each ray's sample, on its side of the skeleton.
 
-    The larger of the median of its visible distances and ``fallback`` (the other view's half width:
-    the visible samples may be only the part's tapering ends). ``distance`` (2 s,) interleaves the +m and
-    -m rays; ``visible`` (2 s,) marks the accepted first hits.
+    Interpolated along the skeleton between the samples whose first hit was accepted (held constant past
+    the first and last), so that a tapering part is judged by its width near the sample; a side with no
+    visible sample gets ``fallback``. ``distance`` (2 s,) interleaves the +m and -m rays; ``visible``
+    (2 s,) marks the accepted first hits.
     """
     reach = np.empty(len(distance))
+    index = np.arange(len(distance) // 2)
     for side in (0, 1):
-        seen = distance[side::2][visible[side::2]]
-        reach[side::2] = max(np.median(seen), fallback) if seen.size else fallback
+        seen = visible[side::2]
+        reach[side::2] = np.interp(index, index[seen], distance[side::2][seen]) if seen.any() else fallback
     return reach
 
 
-def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoundaries, positions, tangents,
-                other_widths, capped, settings: RefinementSettings) -> list:
+def refine_view(
+    view: str,
+    camera,
+    field: EdgeField,
+    parts,
+    boundaries: ViewBoundaries,
+    positions,
+    tangents,
+    other_widths,
+    capped,
+    settings: RefinementSettings,
+) -> list:
     """Refine the boundaries of every part in one view, in place (see the module).
 
     Parameters
@@ -139,11 +153,17 @@ def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoun
     c, s = vb.origins.shape[:2]
     if c == 0:
         return []
+    vb.hidden = np.full((c, s, 2, 2), np.nan)
     diagonal = float(np.hypot(*field.shape))
     sign = np.array([1.0, -1.0])
     rays_o = np.repeat(vb.origins[:, :, None, :], 2, axis=2).reshape(c, 2 * s, 2)
     rays_d = (vb.directions[:, :, None, :] * sign[None, None, :, None]).reshape(c, 2 * s, 2)
+    toward = camera.depth(np.eye(3))
     depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s)
+    # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
+    # as that of its nearest section, so that what lies beside it does not hide it
+    end_on = np.median(np.abs(tangents @ toward), axis=1) > _END_ON
+    depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
     additions = [[a.points for a in _in_view(getattr(part, "additions", None), view)] for part in parts]
     caps = [[e.points for e in _in_view(getattr(part, "erosions", None), view)] for part in parts]
@@ -168,8 +188,7 @@ def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoun
         )
 
     # 2. occlusion: which parts may hide which (nearer somewhere, overlapping, not twins)
-    twin = twins(vb.origins, other_widths, distance_px=settings.twin_distance_px,
-                 width_ratio=settings.twin_width_ratio)
+    twin = twins(vb.origins, other_widths, distance_px=settings.twin_distance_px, width_ratio=settings.twin_width_ratio)
     points = vb.points()
     extent = np.concatenate((points.reshape(c, -1, 2), vb.origins), axis=1)
     lo = np.nanmin(extent, axis=1) - settings.outline_tolerance_px
@@ -178,28 +197,42 @@ def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoun
     occluders = (depth.max(axis=1)[None, :] > depth.min(axis=1)[:, None] + margin) & overlap & ~twin
     np.fill_diagonal(occluders, False)
     # an end section seen obliquely: its depth half-width times how much the tangent points at the camera
-    tilt = np.abs(tangents[:, [0, -1]] @ camera.depth(np.eye(3)))
+    tilt = np.abs(tangents[:, [0, -1]] @ toward)
     end_height = 0.5 * np.nan_to_num(other_widths)[:, None] * tilt * camera.pixels_per_unit
     silhouettes: dict[int, Silhouettes] = {}
 
     def silhouette(q: int) -> Silhouettes:
         if q not in silhouettes:
-            silhouettes[q] = part_silhouette(q, vb.origins[q], vb.directions[q], vb.distance[q], depth[q],
-                                             end_height=end_height[q])
+            silhouettes[q] = part_silhouette(
+                q, vb.origins[q], vb.directions[q], vb.distance[q], depth[q], end_height=end_height[q]
+            )
         return silhouettes[q]
 
     # 3. nearest part first; a part with nothing to pass and no strokes keeps its first hits
     first_stray = [stray[p][labels[p]].any() for p in range(c)]
     for p in np.argsort(-depth.mean(axis=1), kind="stable"):
-        if not (first_stray[p] or occluders[p].any() or edges[p] is not None or additions[p] or caps[p]
-                or capped[p].any()):
+        if not (
+            first_stray[p] or occluders[p].any() or edges[p] is not None or additions[p] or caps[p] or capped[p].any()
+        ):
             continue
         others = Silhouettes.concatenate(silhouette(q) for q in np.flatnonzero(occluders[p]))
+        doubles = Silhouettes.concatenate(silhouette(q) for q in np.flatnonzero(twin[p]))
         estimate = 0.5 * other_widths[p] * camera.pixels_per_unit
-        distance, passed = _march_part(
-            fields[p], maps[p], stray[p], None if edges[p] is None else edges[p].marked,
-            rays_o[p], rays_d[p], vb.distance[p].reshape(-1).copy(), np.repeat(depth[p], 2), others,
-            settings, margin=margin, diagonal=diagonal,
+        before = vb.distance[p].copy()
+        distance, passed, span = _march_part(
+            fields[p],
+            maps[p],
+            stray[p],
+            None if edges[p] is None else edges[p].marked,
+            rays_o[p],
+            rays_d[p],
+            vb.distance[p].reshape(-1).copy(),
+            np.repeat(depth[p], 2),
+            others,
+            doubles,
+            settings,
+            margin=margin,
+            diagonal=diagonal,
             estimate=estimate if np.isfinite(estimate) else diagonal,
         )
         if caps[p]:
@@ -216,6 +249,10 @@ def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoun
             source[np.isfinite(distance) & on_mark & inside] = Source.MARK
         vb.distance[p] = distance.reshape(s, 2)
         vb.source[p] = source.reshape(s, 2).astype(np.int8)
+        # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
+        covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=0.0, margin=margin)
+        span[np.repeat(covered_origin, 2)] = np.nan
+        vb.hidden[p] = np.where((source == Source.OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
         occluded = np.mean(source == Source.OCCLUDED)
         if occluded > 0.5:
             warnings.append(
@@ -224,14 +261,36 @@ def refine_view(view: str, camera, field: EdgeField, parts, boundaries: ViewBoun
             )
         # 4. additions
         if additions[p]:
-            apply_additions(additions[p], vb.origins[p], vb.directions[p], vb.distance[p], vb.source[p],
-                            window=settings.addition_window)
-        silhouettes.pop(p, None)
+            apply_additions(
+                additions[p],
+                vb.origins[p],
+                vb.directions[p],
+                vb.distance[p],
+                vb.source[p],
+                window=settings.addition_window,
+            )
+        if not np.array_equal(before, vb.distance[p], equal_nan=True):
+            silhouettes.pop(p, None)  # its silhouette changed: recomputed if it hides a later part
     return warnings
 
 
-def _march_part(field, regions, stray, marked, origins, directions, distance, depth, others: Silhouettes,
-                settings: RefinementSettings, *, margin: float, diagonal: float, estimate: float):
+def _march_part(
+    field,
+    regions,
+    stray,
+    marked,
+    origins,
+    directions,
+    distance,
+    depth,
+    others: Silhouettes,
+    doubles: Silhouettes,
+    settings: RefinementSettings,
+    *,
+    margin: float,
+    diagonal: float,
+    estimate: float,
+):
     """March one part's rays on past ignored lines.
 
     Parameters
@@ -240,15 +299,19 @@ def _march_part(field, regions, stray, marked, origins, directions, distance, de
         label and its edge-mark pixels (or None)
     origins, directions : (r, 2) float, the part's rays; distance : (r,) float, their first hits
     depth : (r,) float, the depth of each ray's skeleton sample
-    others : the silhouettes of the parts that may hide this one
-    estimate : pixels, the part's half width in the other view (the past-occluder search goes
-        ``settings.occluded_reach`` times as far as the larger of this and the visible distances)
+    others : the silhouettes of the parts that may hide this one; doubles : those of its twins
+    estimate : pixels, the part's half width in the other view; the past-occluder search goes
+        ``settings.occluded_reach`` times as far as the part's visible distance around the sample on that
+        side (:func:`_continuation_reach`), or as this where nothing on that side is visible
 
     Returns
     -------
-    distance : (r,) float, the accepted hits (NaN: none); passed : (r,) bool, rays that passed an occluder
+    distance : (r,) float, the accepted hits (NaN: none)
+    passed : (r,) bool, rays that passed an occluder
+    span : (r, 2) float, pixels: where each ray met its first and its last occluder's line (NaN if none)
     """
     passed = np.zeros(len(distance), bool)
+    span = np.full((len(distance), 2), np.nan)
     reach = None
     pending = np.isfinite(distance)
     for crossing in range(settings.max_crossings + 1):
@@ -259,8 +322,9 @@ def _march_part(field, regions, stray, marked, origins, directions, distance, de
         skip = stray[_ink_labels(regions, hits, directions[ray])]
         hidden = np.zeros(len(ray), bool)
         if len(others):
-            hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px,
-                                 margin=margin)
+            hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px, margin=margin)
+            if len(doubles) and hidden.any():
+                hidden &= ~covered(hits, doubles, tolerance=settings.outline_tolerance_px)
         skip |= hidden
         if marked is not None:
             on_mark, inside = pixel_values(marked, hits)
@@ -273,7 +337,10 @@ def _march_part(field, regions, stray, marked, origins, directions, distance, de
             visible = np.isfinite(distance)
             visible[go] = False
             reach = settings.occluded_reach * _continuation_reach(distance, visible, estimate)
-        passed[ray[hidden & skip]] = True
+        occluded = ray[hidden & skip]
+        passed[occluded] = True
+        span[occluded, 0] = np.fmin(span[occluded, 0], distance[occluded])
+        span[occluded, 1] = distance[occluded]
         if crossing == settings.max_crossings:
             distance[go] = np.nan
             break
@@ -281,4 +348,4 @@ def _march_part(field, regions, stray, marked, origins, directions, distance, de
         limit = np.where(passed[go], reach[go], diagonal) if reach is not None else diagonal
         distance[go] = march_to_edges(field, origins[go], directions[go], limit, start)
         pending[go] = np.isfinite(distance[go])
-    return distance, passed
+    return distance, passed, span

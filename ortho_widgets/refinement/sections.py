@@ -6,7 +6,8 @@ cross-sections between them are calculated with cubic B-spline interpolation". H
 four semi-axes (:func:`~ortho_widgets.base_mesh.cross_sections.quadrant_radii`) is a function of the
 skeleton parameter t, written as a clamped cubic B-spline with one coefficient per skeleton sample. The
 coefficients are fitted to the samples that have a constraint (an edge, a mark, an addition stroke)
-with a penalty on their second differences (a P-spline, Eilers and Marx, "Flexible smoothing with
+with a penalty on the spline's squared second derivative (O'Sullivan's penalised spline; with
+equally spaced knots it is the second-difference penalty of Eilers and Marx, "Flexible smoothing with
 B-splines and penalties", 1996). Between constrained samples the penalty alone decides, which makes the
 fit the smoothest cubic spline through them; where constraints start or stop (an addition stroke that
 ends a little off the drawn outline) the profile bends over a few samples instead of kinking.
@@ -32,7 +33,8 @@ class SplineBasis:
     t : (s,) float, the sample parameters (``np.linspace(0, 1, s)``)
     knots : (n + 4,) float, clamped uniform knots
     design : (s, n) float, basis function j at sample i
-    penalty : (n, n) float, ``D2.T @ D2`` for the second differences D2 of the coefficients
+    penalty : (n, n) float, the roughness penalty: ``c @ penalty @ c`` is the spline's squared second
+        derivative integrated over [0, 1], in units of the knot spacing (see :func:`spline_basis`)
     """
 
     t: np.ndarray
@@ -48,7 +50,7 @@ class SplineBasis:
     def fit(self, values, weights, smoothing: float) -> np.ndarray:
         """Penalised least-squares coefficients of b profiles at once.
 
-        Minimises ``sum_i w_i (B c - v)_i^2 + smoothing * |D2 c|^2`` for each profile.
+        Minimises ``sum_i w_i (B c - v)_i^2 + smoothing * c @ penalty @ c`` for each profile.
 
         Parameters
         ----------
@@ -78,17 +80,24 @@ def spline_basis(samples: int) -> SplineBasis:
     """The :class:`SplineBasis` for ``samples`` skeleton samples at ``np.linspace(0, 1, samples)``.
 
     One coefficient per sample (at least the four a cubic needs), so the fit can follow the drawing as
-    closely as the samples do and the smoothing comes from the penalty only.
+    closely as the samples do and the smoothing comes from the penalty only. The penalty is the
+    integral of the squared second derivative (O'Sullivan's), scaled by the cube of the knot spacing so
+    that it equals the sum of squared second differences of the coefficients inside the spline: it
+    vanishes on straight lines, so a linear profile is reproduced exactly, ends included.
     """
     if samples < 2:
         raise ValueError(f"samples must be at least 2, got {samples}")
     n = max(samples, DEGREE + 1)
-    knots = np.concatenate(([0.0] * DEGREE, np.linspace(0.0, 1.0, n - DEGREE + 1), [1.0] * DEGREE))
+    inner = np.linspace(0.0, 1.0, n - DEGREE + 1)
+    knots = np.concatenate(([0.0] * DEGREE, inner, [1.0] * DEGREE))
     t = np.linspace(0.0, 1.0, samples)
     design = BSpline.design_matrix(t, knots, DEGREE).toarray()
-    second = np.diff(np.eye(n), n=2, axis=0)
-    for array in (t, knots, design):
+    # B'' is linear on each knot interval: two Gauss points per interval integrate B''_i B''_j exactly
+    h = inner[1] - inner[0]
+    gauss = 0.5 * h * (1.0 + np.array([-1.0, 1.0]) / np.sqrt(3.0))
+    points = (inner[:-1, None] + gauss[None, :]).ravel()
+    curvature = BSpline(knots, np.eye(n), DEGREE).derivative(2)(points)  # (q, n)
+    penalty = h**3 * (0.5 * h) * curvature.T @ curvature
+    for array in (t, knots, design, penalty):
         array.setflags(write=False)
-    penalty = second.T @ second
-    penalty.setflags(write=False)
     return SplineBasis(t, knots, design, penalty)

@@ -27,7 +27,7 @@ class RefinementSettings:
         projected skeleton stays this close to the other's ...
     twin_width_ratio : ... and their widths in the other view differ by at most this factor
     occluded_reach : past an occluder a ray searches at most this many times the part's visible
-        boundary distance on that side
+        boundary distance around its sample on that side
 
     Addition strokes (:mod:`~ortho_widgets.refinement.additions`)
 
@@ -40,8 +40,11 @@ class RefinementSettings:
         an edge or an edge mark, on an addition stroke, or filled in by a fallback
     prior_weight : weight of the base mesh's radii at every sample (keeps the fit determined where
         nothing was measured)
+    end_hold : weight of the base mesh's radii past a profile's first and last measured samples, where
+        the spline would otherwise carry on its trend
     smoothing : weight of the B-spline's second differences (pixels squared per coefficient)
-    fit_sweeps : alternating sweeps over the front-measured and side-measured semi-axes
+    fit_sweeps : at most this many Gauss-Newton sweeps of the fit (the side support is linearised in each;
+        later sweeps only for parts whose a and b are coupled or whose hidden samples need their bound)
 
     End caps (:mod:`~ortho_widgets.refinement.erosion`)
 
@@ -56,14 +59,15 @@ class RefinementSettings:
     depth_margin_px: float = 1.0
     twin_distance_px: float = 4.0
     twin_width_ratio: float = 1.3
-    occluded_reach: float = 2.0
+    occluded_reach: float = 1.5
     addition_window: int = 2
     weight_edge: float = 1.0
     weight_addition: float = 4.0
     weight_fallback: float = 0.05
     prior_weight: float = 1e-3
+    end_hold: float = 0.2
     smoothing: float = 2.0
-    fit_sweeps: int = 2
+    fit_sweeps: int = 3
     cap_rings_min: int = 3
     cap_rings_max: int = 24
     cap_margin_rings: int = 2

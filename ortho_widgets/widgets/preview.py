@@ -65,8 +65,10 @@ class Preview3D(VBox):
                                               near=0.01, far=100.0,
                                               children=[three.DirectionalLight(position=[1.0, 2.0, 3.0],
                                                                                intensity=0.7)])
-        self._fixed = [self.camera, three.AmbientLight(intensity=0.45)]  # the scene's children before the parts
-        self.scene = three.Scene(children=list(self._fixed), background="#f6f8fa")
+        # the parts sit in a group moved so that their centre is the origin, where the orbit controls aim
+        self.group = three.Group()
+        self.scene = three.Scene(children=[self.camera, three.AmbientLight(intensity=0.45), self.group],
+                                 background="#f6f8fa")
         self.controls = three.OrbitControls(controlling=self.camera)
         self.renderer = three.Renderer(scene=self.scene, camera=self.camera, controls=[self.controls],
                                        width=width, height=height, antialias=True)
@@ -119,23 +121,24 @@ class Preview3D(VBox):
             for index, name in enumerate(names):
                 self._parts[name].material.color = self.theme.part_colour(index)
             if added or removed:
-                self.scene.children = [*self._fixed, *(self._parts[n].mesh for n in names)]
+                self.group.children = [self._parts[n].mesh for n in names]
             self._highlight()
         if not self._fitted and parts:
             self.fit()
 
     def fit(self) -> None:
-        """Put the camera in front of all parts (on the +Z side, looking down -Z), far enough to see them whole."""
+        """Centre the parts on the origin and put the camera in front of them (on +Z, looking down -Z), far
+        enough to see them whole. The orbit controls keep aiming at the origin, so this needs no camera turn."""
         if not self._parts:
             return
         boxes = np.array([view.source.bounds for view in self._parts.values()])
         low, high = boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)
-        centre = (low + high) / 2
         radius = max(float(np.linalg.norm(high - low)) / 2, 1e-3)
         distance = radius / np.sin(np.radians(FOV) / 2)
-        self.camera.position = tuple(float(v) for v in centre + np.array([0.0, 0.0, distance]))
+        self.group.position = tuple(float(-v) for v in (low + high) / 2)
+        self.camera.position = (0.0, 0.0, distance)
         self.camera.near, self.camera.far = distance / 100, distance * 10
-        self.controls.target = tuple(float(v) for v in centre)
+        self.controls.target = (0.0, 0.0, 0.0)
         self._fitted = True
 
     # -- internals ------------------------------------------------------------------------------------

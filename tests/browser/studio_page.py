@@ -111,11 +111,19 @@ class StudioPage:
 
 
 def mesh_inside(image: np.ndarray, *, border: int = 2) -> bool:
-    """True when no foreground pixel of an (h, w, 3) preview touches its ``border``-pixel frame (nothing cut)."""
-    frame = np.ones(image.shape[:2], bool)
+    """True when no foreground pixel of an (h, w, 3) preview touches its ``border``-pixel frame (nothing cut).
+
+    Uniform rows and columns at the edges (a sub-pixel sliver of the page under the element) are trimmed first.
+    """
+    ink = np.abs(image.astype(int) - image[0, 0].astype(int)).max(axis=2) > 12
+    bottom, right = ink.shape
+    while bottom > 0 and ink[bottom - 1].all() and (image[bottom - 1] == image[bottom - 1, 0]).all():
+        bottom -= 1
+    while right > 0 and ink[:bottom, right - 1].all() and (image[:bottom, right - 1] == image[0, right - 1]).all():
+        right -= 1
+    ink = ink[:bottom, :right]
+    frame = np.ones(ink.shape, bool)
     frame[border:-border, border:-border] = False
-    background = image[0, 0].astype(int)
-    ink = np.abs(image.astype(int) - background).max(axis=2) > 12
     return not bool((ink & frame).any())
 
 

@@ -15,6 +15,7 @@ def _check_drawn_and_clickable(lab, studio: StudioPage) -> None:
         assert studio.ink(view) > MIN_INK, f"the {view} canvas is blank"
     mesh = studio.preview("02-preview")
     assert foreground(mesh) > MIN_MESH * mesh.shape[0] * mesh.shape[1]
+    assert mesh_inside(mesh), "the camera does not frame the whole character"
     # a click in alignment mode reaches the kernel as a key point at the clicked pixel
     height, width = lab.kernel_eval("studio.model.document.views['front'].shape")
     target = (width * 0.85, height * 0.2)
@@ -25,7 +26,6 @@ def _check_drawn_and_clickable(lab, studio: StudioPage) -> None:
     # keys work without a notebook around: Escape drops the stroke
     lab.page.keyboard.press("Escape")
     studio.wait("studio.state.pending", lambda pending: pending is None)
-    assert mesh_inside(mesh), "the camera does not frame the whole character"
 
 
 def test_quickstart_as_a_voila_page(lab):
@@ -34,5 +34,5 @@ def test_quickstart_as_a_voila_page(lab):
 
 def test_ortho_widgets_studio_starts_voila_on_the_studio(app_tab):
     studio = StudioPage(app_tab, "app", path="", ready=None)
-    assert app_tab.page.locator(".jp-InputArea, .jp-CodeMirrorEditor").count() == 0  # no code in sight
+    assert app_tab.page.locator(".cm-editor, .jp-InputArea-editor").count() == 0  # no code in sight
     _check_drawn_and_clickable(app_tab, studio)

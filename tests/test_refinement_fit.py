@@ -1,0 +1,71 @@
+"""Eq. 5 and the cubic B-spline sections: residuals reported per part and view, interpolation between constraints."""
+
+import numpy as np
+import pytest
+from refinement_scenes import capped_tube, document, part, polygon_mask
+from shapes import cameras
+
+from ortho_widgets import reconstruct
+from ortho_widgets.data import sample_document
+from ortho_widgets.refinement.sections import spline_basis
+
+
+def test_residuals_per_part_and_view():
+    doc = sample_document()
+    result = reconstruct(doc)
+    assert set(result.fit) == set(doc.part_names)
+    for name, per_view in result.fit.items():
+        assert set(per_view) == {"front", "side"}
+        assert all(0.0 <= value < 2.0 for value in per_view.values()), name  # pixels
+    assert reconstruct(doc, refine=False).fit == {}
+
+
+def test_clean_tube_contours_lie_on_its_edges():
+    pair = cameras()
+    masks = {
+        view: polygon_mask(capped_tube(half, 0.3, 1.7, 0.0), pair[view])
+        for view, half in (("front", 0.3), ("side", 0.2))
+    }
+    result = reconstruct(document(masks, [part("p", [[0.0, 0.3, 0.0], [0.0, 1.7, 0.0]])]))
+    assert max(result.fit["p"].values()) < 0.75
+    np.testing.assert_allclose(result.geometry["p"].radii[2:-2], np.repeat([[0.3, 0.3, 0.2, 0.2]], 36, 0), rtol=0.02)
+
+
+def test_spline_reproduces_a_line_across_a_gap():
+    basis = spline_basis(40)
+    t = basis.t
+    values = np.stack((0.2 + 0.1 * t, 0.3 - 0.05 * t))
+    weights = np.ones_like(values)
+    weights[:, 12:25] = 0.0  # nothing measured here: the penalty alone decides
+    fitted = basis.evaluate(basis.fit(values, weights, 2.0))
+    np.testing.assert_allclose(fitted, values, atol=1e-9)
+
+
+def test_spline_bridges_a_gap_smoothly():
+    basis = spline_basis(40)
+    t = basis.t
+    truth = 0.2 + 0.05 * np.sin(2.0 * np.pi * t)
+    weights = np.ones(40)
+    weights[15:22] = 0.0
+    fitted = basis.evaluate(basis.fit(truth[None], weights[None], 2.0))[0]
+    np.testing.assert_allclose(fitted, truth, atol=0.004)
+    # C2 cubic pieces: the second differences stay as small as the truth's
+    assert np.abs(np.diff(fitted, 2)).max() < 2.0 * np.abs(np.diff(truth, 2)).max()
+
+
+def test_one_view_with_nothing_gives_circular_sections():
+    pair = cameras()
+    front = polygon_mask(capped_tube(0.3, 0.3, 1.7, 0.0), pair.front)
+    masks = {"front": front, "side": np.zeros_like(front)}
+    result = reconstruct(document(masks, [part("p", [[0.0, 0.3, 0.0], [0.0, 1.7, 0.0]])]))
+    radii = result.geometry["p"].radii[2:-2]
+    np.testing.assert_allclose(radii, 0.3, rtol=0.02)
+    assert any("'p'" in w and "side" in w for w in result.warnings)
+    assert result.parts["p"].is_volume
+
+
+@pytest.mark.parametrize("samples, ring", [(12, 8), (40, 32), (3, 5)])
+def test_refinement_works_at_any_resolution(samples, ring):
+    doc = sample_document()
+    result = reconstruct(doc, samples=samples, ring=ring)
+    assert all(mesh.is_volume for mesh in result.parts.values())

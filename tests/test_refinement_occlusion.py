@@ -1,0 +1,92 @@
+"""Occlusion-aware boundaries: an arm drawn over the torso in the side view, twins, the sample character."""
+
+import numpy as np
+import pytest
+from refinement_scenes import figure, section_tube, stroke, vertical_axis
+
+from ortho_widgets import reconstruct
+from ortho_widgets.base_mesh.boundaries import Source
+from ortho_widgets.data import sample_document
+
+TORSO = (0.25, 0.15)  # half width (X), half depth (Z)
+ARM = 0.06
+
+
+def arm_axis(side: float, z: float, n: int = 80) -> np.ndarray:
+    """An arm hanging from the shoulder, tilted outward in the front view, ``z`` in front of the torso's axis."""
+    t = np.linspace(0.0, 1.0, n)
+    return np.column_stack((side * (0.32 + 0.2 * t), 1.38 - 0.75 * t, np.full(n, z)))
+
+
+def arms_over_torso(z: float, torso_mesh=None):
+    torso = (vertical_axis(0.3, 1.5), torso_mesh) if torso_mesh is not None else (vertical_axis(0.3, 1.5), *TORSO)
+    return figure({"torso": torso, "arm_l": (arm_axis(1.0, z), ARM, ARM), "arm_r": (arm_axis(-1.0, z), ARM, ARM)})
+
+
+def behind_arm(geometry) -> np.ndarray:
+    """(s,) bool: the torso samples at the heights of the arms."""
+    y = geometry.positions[:, 1]
+    return (y > 0.65) & (y < 1.35)
+
+
+def depth_error(geometry, truth) -> float:
+    """Largest relative error of the torso's two side semi-axes (b+, b-) behind the arms."""
+    rows = behind_arm(geometry)
+    return float(np.max(np.abs(geometry.radii[rows, 2:] / np.asarray(truth)[rows] - 1.0)))
+
+
+@pytest.mark.parametrize("z", [0.0, 0.1])
+def test_torso_depth_behind_an_arm_from_alignment_strokes_alone(z):
+    # z = 0: the torso's outline shows on both sides of the arm; z = 0.1: the arm covers its front outline
+    scene = arms_over_torso(z)
+    base = reconstruct(scene.doc, refine=False)
+    assert depth_error(base.geometry["torso"], np.full((40, 2), TORSO[1])) > 0.5  # cut short at the arm
+    result = reconstruct(scene.doc)
+    torso = result.geometry["torso"]
+    assert result.warnings == []
+    assert depth_error(torso, np.full((40, 2), TORSO[1])) <= 0.05
+    np.testing.assert_allclose(torso.radii[behind_arm(torso), :2], TORSO[0], rtol=0.02)
+    sources = torso.sources["side"][behind_arm(torso)]
+    assert np.isin(sources, (Source.EDGE, Source.OCCLUDED)).all()
+    if z > 0:  # the covered front outline was interpolated, the back outline seen
+        assert (sources[:, 1] == Source.OCCLUDED).mean() > 0.8 and (sources[:, 0] == Source.EDGE).all()
+    for name in ("arm_l", "arm_r"):  # the far arm, hidden, takes its twin's outline
+        arm = result.geometry[name]
+        np.testing.assert_allclose(np.median(arm.radii[5:-5], axis=0), ARM, rtol=0.05)
+        assert (arm.sources["side"] == Source.EDGE).mean() > 0.9
+    for mesh in result.parts.values():
+        assert mesh.is_volume
+
+
+def test_addition_stroke_draws_the_hidden_outline():
+    # the torso bulges forward behind the arm: no visible sample can tell, the user's stroke does
+    y = np.linspace(0.3, 1.5, 120)
+    bulge = 0.15 + 0.02 * np.exp(-(((y - 1.0) / 0.15) ** 2))
+    scene = arms_over_torso(0.1, section_tube(y, TORSO[0], bulge, np.full_like(y, 0.15)))
+    torso = reconstruct(scene.doc).geometry["torso"]
+    # a vertical part's second section axis e2 = tangent x e1 is -Z: b+ is the back, b- the front (+Z),
+    # and the side view's +m side is the back too
+    assert np.allclose(torso.axes[:, 1], [0.0, 0.0, -1.0])
+    expected = np.column_stack((np.full(len(torso.positions), 0.15), np.interp(torso.positions[:, 1], y, bulge)))
+    assert depth_error(torso, expected) > 0.05  # the hidden bulge is interpolated away
+    hidden = np.column_stack((-bulge, y))[(y > 0.5) & (y < 1.45)]  # the side view draws +Z at h = -Z
+    scene.doc.parts[0].additions.append(stroke("side", hidden, scene.cameras))
+    result = reconstruct(scene.doc)
+    torso = result.geometry["torso"]
+    assert depth_error(torso, expected) <= 0.02
+    assert (torso.sources["side"][behind_arm(torso), 1] == Source.ADDITION).all()
+    assert all(mesh.is_volume for mesh in result.parts.values())
+
+
+def test_sample_character_torso_depth_from_alignment_strokes_alone():
+    """Pip (the bundled A-pose character): the arms are drawn over the torso in the side view."""
+    doc = sample_document()
+    depth = 0.10  # scripts/make_sample.py: the torso's half depth
+    base = reconstruct(doc, refine=False).geometry["torso"]
+    result = reconstruct(doc)
+    torso = result.geometry["torso"]
+    middle = (torso.positions[:, 1] > 0.6) & (torso.positions[:, 1] < 0.87)
+    assert np.abs(base.radii[middle, 2:] / depth - 1).max() > 0.3
+    np.testing.assert_allclose(torso.radii[middle, 2:], depth, rtol=0.05)
+    assert result.warnings == []
+    assert all(mesh.is_volume for mesh in result.parts.values())
