@@ -4,29 +4,33 @@ The paper ("End-caps of generalized cylinder"): with an erosion annotation, "the
 be deformed with Laplacian-based editing according to the annotation's shape. Otherwise, surfaces at
 the ends of the generalized cylinder are planes." The stroke is the outline the cap should have in the
 stroke's view: a dome beyond a skeleton that stops short of a rounded tip, a bevelled or flattened end,
-a cut into the tube.
+a cut into the tube. Its cap is the end nearest to the stroke (:func:`nearest_end`).
 
-1. **Profile.** The stroke is expressed in the cap's frame: lateral ``x`` along the view's measured
-   direction m (the image perpendicular of the skeleton) and height ``h`` along the outward tangent u,
-   from the skeleton's end. It is split where it crosses the axis (its highest crossing) into a right
-   half (x > 0) and a left half, each resampled by arc length from its rim to the apex.
-2. **Cap grid.** The planar fan cap is replaced by concentric rings, one per resampled profile point,
-   so that the cap has vertices to move.
-3. **Rotational guess.** The view sees only the cap's silhouette at ``m`` and ``-m``. Around the cap,
-   each profile quantity (ring scale, height) is split into its even part, the same in every direction,
-   and its odd part, which tilts the cap along m: ``value(c) = even + odd * c`` with c the vertex's
-   lateral coordinate on the end ring, normalised to [-1, 1]. A dome stays a dome seen from the other
-   view (not a flat fin), a bevel stays a plane. With strokes in both views at one end, the even parts
-   are blended by ``c_front^2`` and ``c_side^2``. The tube rings between the rim and a ring safely below
-   the deepest cut are re-spaced along u so that the rim meets the stroke's ends (a cut into the tube,
-   or a tube extended to the stroke).
+1. **Profile.** The stroke, smoothed along its length (:func:`smooth_stroke`), is expressed in the
+   cap's frame: lateral ``x`` along the view's measured direction m (the image perpendicular of the
+   skeleton) and height ``h`` along the outward tangent u, from the skeleton's end. It is split where it
+   crosses the axis (its highest crossing) into a right half (x > 0) and a left half, each running from
+   its rim to the apex, and scaled laterally so that it starts on the tube's outline.
+2. **Cap grid.** The planar fan cap is replaced by concentric rings between the end ring and a centre
+   vertex, one per profile point resampled by arc length (:func:`capped_tube_faces`), so that the cap
+   has vertices to move; the mesh stays closed and outward.
+3. **Rotational guess.** The view sees only the cap's silhouette at ``m`` and ``-m``. Each profile
+   quantity (ring scale, height) is split into its even part, the same in every direction, and its odd
+   part, which tilts the cap along m: ``value(c) = even + odd * c`` with c the vertex's lateral
+   coordinate on the end ring, normalised to [-1, 1]. A dome stays a dome seen from the other view (not
+   a flat fin), a bevel stays a plane. With strokes in both views at one end, the even parts are blended
+   by ``c_front^2`` and ``c_side^2``. The tube rings between the rim and a ring safely below the deepest
+   cut are re-spaced along u so that the rim meets the stroke's ends (a cut into the tube, or a tube
+   extended up to the stroke).
 4. **Laplacian surface editing** (Sorkine, Cohen-Or, Lipman, Alexa, Roessl and Seidel, "Laplacian
-   surface editing", SGP 2004), linear form with uniform weights: the vertices of the region of interest
-   (the cap and the re-spaced rings) minimise ``sum |L x - delta|^2`` with delta the Laplacian coordinates
-   of the guess, every vertex outside the region fixed, and the silhouette vertices of each cap ring (the
-   ones extreme along ±m) fixed exactly on the stroke. The guess places silhouette vertices on the
-   stroke only as far as the ring's angles allow; the editing moves them onto it and spreads the
-   correction smoothly over the cap. Vertices outside the region of interest never move.
+   surface editing", SGP 2004), linear, with cotangent weights (:func:`laplacian_edit`). Handles: the cap
+   vertices on the four pole meridians, the paper's four poles of a cross-section carried over to the
+   cap: the two meridians the stroke's view sees as its silhouette go exactly onto the stroke, the two
+   it cannot see keep the rotational profile (with strokes in both views, all four come from strokes).
+   Anchors: every vertex outside the region of interest (the cap and the re-spaced rings), which never
+   moves. The other vertices of the region move along their normals so that their Laplacian
+   coordinates become those of the plane the cap was (zero) and, on the re-spaced rings, stay those of
+   the tube: the cap between the meridians is the smoothest surface through them.
 
 A result with a flipped or degenerate face falls back to the guess, and a guess with one to the planar
 cap, each with a warning. Points are pixels of their view (x right, y down); geometry in world units.
@@ -43,10 +47,12 @@ from ..base_mesh.sweep import tube_faces
 from ..geometry.cameras import VIEW_NAMES
 from .settings import RefinementSettings
 
-#: below this |sin| between the stroke view's lateral and outward directions the view sees the end end-on
+#: a view in which the outward tangent keeps less than this share of its length sees the end end-on
 _END_ON = 0.2
 #: relative area below which a triangle is degenerate (times the squared skeleton length)
 _DEGENERATE = 1e-12
+#: a stroke that starts nearer the axis than this share of the tube's half width is not scaled out to it
+_RIM_SHARE = 0.25
 
 
 # -- topology --------------------------------------------------------------------------------------
@@ -110,10 +116,10 @@ def stroke_to_cap_frame(points, camera, origin, lateral, outward):
     Returns None when the view sees the end end-on (its heights cannot be read).
     """
     mx = camera.directions_to_pixels(lateral[None])[0]
-    ux = camera.directions_to_pixels(outward[None])[0]
-    frame = np.column_stack((mx, ux))
-    if abs(np.linalg.det(frame)) < _END_ON * np.linalg.norm(mx) * np.linalg.norm(ux) or np.linalg.norm(ux) == 0:
+    ux = camera.directions_to_pixels(outward[None])[0]  # foreshortened where the tangent leaves the image
+    if np.linalg.norm(ux) < _END_ON * camera.pixels_per_unit:
         return None
+    frame = np.column_stack((mx, ux))
     offsets = np.asarray(points, dtype=np.float64) - camera.project(origin[None])[0]
     return np.linalg.solve(frame, offsets.T).T
 
@@ -144,7 +150,7 @@ def half_profiles(xh: np.ndarray):
     x, h = xh[:, 0], xh[:, 1]
     change = np.flatnonzero(np.sign(x[:-1]) * np.sign(x[1:]) < 0)
     touch = np.flatnonzero(x == 0)
-    candidates = []  # (h at the crossing, index after which it lies, crossing point)
+    candidates = []  # (h at the crossing, index of the stroke point before it)
     for i in change:
         w = x[i] / (x[i] - x[i + 1])
         candidates.append((h[i] + w * (h[i + 1] - h[i]), i))
@@ -261,8 +267,8 @@ class _End:
     """One end of a part's tube, with the views' strokes expressed as profiles."""
 
     def __init__(self, which: int, rings: np.ndarray, centres: np.ndarray, tangents: np.ndarray) -> None:
-        self.which = which  # 0: first end, 1: last end
-        self.order = np.arange(len(rings)) if which == 0 else np.arange(len(rings))[::-1]  # rings from the end inward
+        # which: 0 the first end, 1 the last; order: the rings from this end inward
+        self.order = np.arange(len(rings)) if which == 0 else np.arange(len(rings))[::-1]
         self.origin = centres[self.order[0]]
         self.outward = -tangents[0] if which == 0 else tangents[-1]
         self.rim = rings[self.order[0]] - self.origin  # (ring, 3) end ring offsets
@@ -313,12 +319,16 @@ def _profiles_of(end: _End, strokes: dict, cameras, lateral_axes: dict, name: st
             continue
         right, left = half_profiles(xh)
         along = end.rim @ lateral
+        rims = (max(along.max(), 1e-12), max(-along.min(), 1e-12))
         apex = (right if right is not None else left)[-1, 1]
-        if right is None:
-            right = np.array([[along.max(), 0.0], [0.0, apex]])
-        if left is None:
-            left = np.array([[-along.min(), 0.0], [0.0, apex]])
-        end.profiles[view] = (lateral, right, left)
+        halves = []
+        for half, rim in zip((right, left), rims, strict=True):
+            if half is None:  # a side the stroke does not reach: straight from the rim to the apex
+                half = np.array([[rim, 0.0], [0.0, apex]])
+            # a hand-drawn stroke starts near, not on, the tube's outline: its lateral coordinates are
+            # scaled so that it starts on it (else the cap's first ring would fold over the rim)
+            halves.append(half * [rim / max(half[0, 0], _RIM_SHARE * rim), 1.0])
+        end.profiles[view] = (lateral, *halves)
 
 
 def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, settings: RefinementSettings):
@@ -375,14 +385,14 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
         tube = (tube_rings[:, None] * ring + np.arange(ring)[None]).ravel()
         regions.append(np.concatenate((tube, start + np.arange(len(cap)))))
         flat.append(start + np.arange(len(cap)))
-        for vertex, target in pinned:
-            handles.append(start + vertex if vertex >= 0 else end.order[0] * ring + (-1 - vertex))
-            targets.append(target)
+        index, target = pinned
+        handles.append(np.where(index >= 0, start + index, end.order[0] * ring + (-1 - index)))
+        targets.append(target)
         start += len(cap)
     vertices = np.concatenate([guess.reshape(-1, 3)] + caps)
     region = np.concatenate([r for r in regions if r is not None])
-    handles = np.asarray(handles, dtype=np.intp)
-    targets = np.asarray(targets, dtype=np.float64).reshape(-1, 3)
+    handles = np.concatenate(handles).astype(np.intp)
+    targets = np.concatenate(targets)
     edited = laplacian_edit(vertices, faces, region, handles, targets, flat=np.concatenate(flat))
     radius = float(np.max(np.linalg.norm(rings - centres[:, None], axis=-1)))
 
@@ -493,8 +503,8 @@ def _guess_end(
     -------
     cap : ((steps - 1) * ring + 1, 3) float, the new rings and the centre
     tube_rings : ring indices re-spaced (the region of interest in the tube)
-    handles : list of (index, (3,) target): an index ``i >= 0`` is vertex i of ``cap``, ``-1 - k`` is vertex
-        k of the end ring
+    handles : ((h,) int, (h, 3) float) indices and targets: an index ``i >= 0`` is vertex i of ``cap``,
+        ``-1 - k`` is vertex k of the end ring
     """
     ring = len(end.rim)
     scale, height = _blend(end, steps)
@@ -511,15 +521,13 @@ def _guess_end(
     floor = heights[base] + 0.25 * spacing
     rim_height = np.maximum(rim_height, floor)
     span = np.maximum(heights[0] - heights[base], 1e-12)
-    for i in range(base):
-        new = heights[base] + (heights[i] - heights[base]) * (rim_height - heights[base]) / span
-        guess[end.order[i]] += (new - heights[i])[:, None] * end.outward
+    moved = heights[base] + (heights[:base] - heights[base]) * (rim_height - heights[base]) / span
+    guess[end.order[:base]] += (moved - heights[:base])[..., None] * end.outward
     cap = end.origin + scale[1:-1, :, None] * end.rim[None] + height[1:-1, :, None] * end.outward
     apex = end.origin + float(np.mean(height[-1])) * end.outward
     cap = np.concatenate((cap.reshape(-1, 3), apex[None]))
     # handles on the four pole meridians: the stroke views' silhouettes go onto their strokes; with one
     # view, the two meridians it cannot see keep the rotational profile
-    handles = []  # (cap-local index or -1 - rim vertex, target)
     meridians = []
     for lateral, right, left in end.profiles.values():
         along = end.rim @ lateral
@@ -528,19 +536,19 @@ def _guess_end(
     if len(end.profiles) == 1:
         unseen = end.rim @ np.cross(end.outward, meridians[0][2])
         meridians += [(int(np.argmax(unseen)), None, None, 0.0), (int(np.argmin(unseen)), None, None, 0.0)]
+    indices, targets = [], []
     for k, profile, lateral, side in meridians:
-        handles.append((-1 - k, guess[end.order[0], k]))
-        for j in range(1, steps):
-            vertex = cap[(j - 1) * ring + k]
-            if profile is None:
-                handles.append(((j - 1) * ring + k, vertex))
-                continue
-            offset = vertex - end.origin
+        index = np.arange(steps - 1) * ring + k  # vertex k of cap rings 1 .. steps - 1
+        target = cap[index]
+        if profile is not None:  # onto the stroke: its lateral and height, the depth kept
+            offset = target - end.origin
             target = (
-                vertex
-                + (side * profile[j, 0] - offset @ lateral) * lateral
-                + (profile[j, 1] - offset @ end.outward) * end.outward
+                target
+                + (side * profile[1:-1, 0] - offset @ lateral)[:, None] * lateral
+                + (profile[1:-1, 1] - offset @ end.outward)[:, None] * end.outward
             )
-            handles.append(((j - 1) * ring + k, target))
-    handles.append((len(cap) - 1, apex))
-    return cap, end.order[:base], handles
+        indices += [[-1 - k], index]
+        targets += [guess[end.order[0], k][None], target]
+    indices.append([len(cap) - 1])
+    targets.append(apex[None])
+    return cap, end.order[:base], (np.concatenate(indices), np.concatenate(targets))

@@ -121,6 +121,9 @@ def robust_widths(distance) -> np.ndarray:
     return np.minimum(distance, _WIDEST * np.median(distance, axis=0))
 
 
+_CACHE: dict[bytes, Silhouettes] = {}
+
+
 def part_silhouette(part: int, origins, directions, distance, depth, *, end_height) -> Silhouettes:
     """One part's silhouette in a view from its boundary samples.
 
@@ -138,6 +141,19 @@ def part_silhouette(part: int, origins, directions, distance, depth, *, end_heig
     :class:`Silhouettes`: s - 1 quadrilaterals between samples and one around each end (none for a side
     with no boundary at all)
     """
+    inputs = [np.asarray(a, dtype=np.float64) for a in (origins, directions, distance, depth, end_height)]
+    key = b"".join(a.tobytes() for a in inputs) + bytes([part % 256])
+    cached = _CACHE.get(key)
+    if cached is not None and (not len(cached) or cached.part[0] == part):
+        return cached
+    silhouette = _silhouette(part, *inputs)
+    if len(_CACHE) >= 256:  # the same document reconstructed again (the widgets do) costs nothing here
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[key] = silhouette
+    return silhouette
+
+
+def _silhouette(part, origins, directions, distance, depth, end_height) -> Silhouettes:
     width = robust_widths(distance)
     if not np.isfinite(width).all() or len(origins) < 2:
         return Silhouettes.concatenate([])

@@ -180,7 +180,9 @@ def refine_view(
     stray, labels = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings)
 
     warnings = []
-    outside = np.array([maps[p].outside_share(vb.origins[p : p + 1])[0] for p in range(c)])
+    outside = maps[0].outside_share(vb.origins)  # parts with marks: their own map
+    for p in np.flatnonzero([m is not maps[0] for m in maps]):
+        outside[p] = maps[p].outside_share(vb.origins[p : p + 1])[0]
     for p in np.flatnonzero((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))):
         warnings.append(
             f"part {parts[p].name!r}: in the {view} view its skeleton lies mostly outside any closed outline, "
@@ -249,10 +251,11 @@ def refine_view(
             source[np.isfinite(distance) & on_mark & inside] = Source.MARK
         vb.distance[p] = distance.reshape(s, 2)
         vb.source[p] = source.reshape(s, 2).astype(np.int8)
-        # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
-        covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=0.0, margin=margin)
-        span[np.repeat(covered_origin, 2)] = np.nan
-        vb.hidden[p] = np.where((source == Source.OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
+        if passed.any():
+            # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
+            covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=0.0, margin=margin)
+            span[np.repeat(covered_origin, 2)] = np.nan
+            vb.hidden[p] = np.where((source == Source.OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
         occluded = np.mean(source == Source.OCCLUDED)
         if occluded > 0.5:
             warnings.append(

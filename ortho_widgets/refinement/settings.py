@@ -36,8 +36,8 @@ class RefinementSettings:
 
     Eq. 5 fit (:mod:`~ortho_widgets.refinement.fit`, :mod:`~ortho_widgets.refinement.sections`)
 
-    weight_edge, weight_addition, weight_fallback : least-squares weights of a boundary sample found on
-        an edge or an edge mark, on an addition stroke, or filled in by a fallback
+    weight_edge, weight_addition : least-squares weights of a boundary sample found on an edge or an edge
+        mark, and on an addition stroke (a sample with no boundary weighs nothing)
     prior_weight : weight of the base mesh's radii at every sample (keeps the fit determined where
         nothing was measured)
     end_hold : weight of the base mesh's radii past a profile's first and last measured samples, where
@@ -63,7 +63,6 @@ class RefinementSettings:
     addition_window: int = 2
     weight_edge: float = 1.0
     weight_addition: float = 4.0
-    weight_fallback: float = 0.05
     prior_weight: float = 1e-3
     end_hold: float = 0.2
     smoothing: float = 2.0

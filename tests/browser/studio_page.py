@@ -11,8 +11,6 @@ QUICKSTART = "01_quickstart.ipynb"
 #: the front and side drawing canvases (in this order) and the 3D preview's WebGL canvas
 CANVASES = ".ortho-studio .ortho-view canvas.ortho-canvas"
 WEBGL = ".ortho-studio .ortho-preview canvas"
-#: the quickstart's last output, once every cell has run
-READY = "watertight"
 #: a canvas shows the drawing when this share of its pixels is ink (the sample's lines cover ~3 %)
 MIN_INK = 0.01
 #: the preview shows the mesh when this share of its pixels differs from the background (Pip covers ~20 %)
@@ -20,21 +18,31 @@ MIN_MESH = 0.05
 
 
 class StudioPage:
-    """Drive the quickstart's ``studio`` through a :class:`Lab` tab (JupyterLab, Notebook 7 or Voila)."""
+    """Drive the quickstart's ``studio`` through a :class:`Lab` tab (JupyterLab, Notebook 7 or Voila).
 
-    def __init__(self, lab: Lab, ui: str = "lab", path: str = QUICKSTART, ready: str | None = READY):
+    Opening runs the notebook (not in Voila, which runs it itself) and waits until both canvases show the
+    drawing and the preview shows a mesh; the kernel must hold the studio in a variable named ``studio``.
+    """
+
+    def __init__(self, lab: Lab, ui: str = "lab", path: str = QUICKSTART):
         self.lab = lab
         lab.open(path, ui=ui)
         if ui in ("lab", "notebook"):
             lab.run_all()
-        if ready is not None:
-            lab.wait_output(ready)
         self.page = lab.page
-        scope = lab.page if ui in ("voila", "app") else lab.panel
+        self._locate()
+
+    def _locate(self) -> None:
+        scope = self.page if self.lab.ui in ("voila", "app") else self.lab.panel
         self.canvas = {"front": scope.locator(CANVASES).nth(0), "side": scope.locator(CANVASES).nth(1)}
         self.webgl = scope.locator(WEBGL).first
         self.webgl.wait_for()
         self.wait_drawn()
+
+    def reload(self) -> None:
+        """Reload the page (the kernel and its widgets live on) and wait until the studio is drawn again."""
+        self.page.reload()
+        self._locate()
 
     # -- what the page shows ---------------------------------------------------------------------------
     def ink(self, view: str) -> float:

@@ -12,8 +12,9 @@ from studio_page import MIN_INK, MIN_MESH, StudioPage, changed_pixels, mesh_insi
 PENDING = "studio.state.pending and studio.state.pending.points"
 
 
-def test_both_canvases_show_the_drawing_and_the_preview_shows_the_mesh(lab):
-    studio = StudioPage(lab)
+@pytest.mark.parametrize("ui", ["lab", "notebook"])
+def test_both_canvases_show_the_drawing_and_the_preview_shows_the_mesh(lab, ui):
+    studio = StudioPage(lab, ui)
     lab.shot("01-studio")
     for view in ("front", "side"):
         assert studio.ink(view) > MIN_INK, view
@@ -100,3 +101,17 @@ def test_single_key_shortcuts_act_in_the_studio_and_leave_the_notebook_untouched
         assert lab.notebook_state() == before, f"{key} changed the notebook"
         lab.shot(f"{step:02d}-{key}")
     assert lab.page.evaluate("() => document.activeElement.classList.contains('ortho-canvas')")
+
+
+def test_the_studio_comes_back_after_a_page_reload(lab):
+    # a copy: the saved outputs must not reach the other tests' quickstart
+    path = lab.add_notebook(lab.server.root / "01_quickstart.ipynb", "browser-tests/reload.ipynb")
+    studio = StudioPage(lab, path=path)
+    lab.command("docmanager:save")
+    lab.page.wait_for_function("() => !window.jupyterapp.shell.currentWidget.context.model.dirty")
+    studio.reload()  # waits until both canvases show the drawing and the preview the mesh
+    lab.shot("01-reloaded")
+    height, width = lab.kernel_eval("studio.model.document.views['front'].shape")
+    studio.click("front", width * 0.85, height * 0.2)
+    studio.wait(PENDING, lambda points: points and len(points) == 1)
+    lab.shot("02-clicked-after-reload")

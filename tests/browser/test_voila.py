@@ -33,6 +33,6 @@ def test_quickstart_as_a_voila_page(lab):
 
 
 def test_ortho_widgets_studio_starts_voila_on_the_studio(app_tab):
-    studio = StudioPage(app_tab, "app", path="", ready=None)
+    studio = StudioPage(app_tab, "app", path="")
     assert app_tab.page.locator(".cm-editor, .jp-InputArea-editor").count() == 0  # no code in sight
     _check_drawn_and_clickable(app_tab, studio)
