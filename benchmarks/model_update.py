@@ -2,9 +2,9 @@
 
 Each part of the bundled sample character in turn has its middle key point moved by one pixel (front
 view, epipolar lock on), back and forth; the model re-runs what the move touched and publishes the new
-meshes. Three models: the default (the whole overlap component of the moved part is reconstructed, so
-every mesh equals a full reconstruction's), ``follow_overlaps=False`` (the moved part only) and
-``refine=False`` (base meshes only). Prints the figures and writes them into docs/benchmarks.md
+meshes. Three models: the default (the moved part and the parts it may hide are reconstructed, the
+others standing in as context, so every mesh equals a full reconstruction's), ``follow_overlaps=False``
+(the moved part only) and ``refine=False`` (base meshes only). Prints the figures and writes them into docs/benchmarks.md
 (section "model_update"). Run from the repository root:
 
     python benchmarks/model_update.py
@@ -27,7 +27,7 @@ OVERHEAD_TARGET_MS = 1.0
 MOVES = 31
 WARMUP = 2
 MODES = {
-    "default (overlap component, exact)": {},
+    "default (the moved part and what it may hide, exact)": {},
     "moved part only (follow_overlaps=False)": {"follow_overlaps": False},
     "base mesh only (refine=False)": {"refine": False},
 }

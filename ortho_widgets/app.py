@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import tempfile
@@ -45,11 +44,10 @@ def studio_notebook(document=None, *, save_path=None):
         f"studio = Studio(model, path={str(save.expanduser().resolve())!r})\n"
         "studio"
     )
-    notebook = nbf.new_notebook(
+    return nbf.new_notebook(
         cells=[nbf.new_markdown_cell(f"# ortho-widgets studio: {title}"), nbf.new_code_cell(code)],
         metadata={"kernelspec": {"name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}},
     )
-    return notebook
 
 
 def voila_command(notebook: Path, *, port: int, open_browser: bool) -> list:
@@ -75,7 +73,7 @@ def serve_studio(document=None, *, port: int = 8866, open_browser: bool = True) 
         path = Path(folder) / NOTEBOOK_NAME
         nbformat.write(notebook, path)
         command = voila_command(path, port=port, open_browser=open_browser)
-        process = subprocess.Popen(command, cwd=folder, env=dict(os.environ))
+        process = subprocess.Popen(command, cwd=folder)
         try:
             return process.wait()
         except KeyboardInterrupt:

@@ -14,9 +14,9 @@ from functools import cached_property
 import numpy as np
 import trimesh
 
-from .base_mesh.boundaries import EdgeField, Source, ViewBoundaries, fill_missing, search_view
+from .base_mesh.boundaries import EdgeField, Source, ViewBoundaries, fill_missing, search_view, view_rays
 from .base_mesh.cross_sections import quadrant_radii, ring_offsets
-from .base_mesh.skeletons import Skeletons, sample_skeletons
+from .base_mesh.skeletons import Skeletons, sample_skeletons, skeletons_from_geometry
 from .base_mesh.sweep import tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances
 from .geometry.cameras import VIEW_NAMES, StereoPair
@@ -34,6 +34,8 @@ class PartGeometry:
     axes : (s, 2, 3) float, the section axes e1 and e2
     boundary_points : dict view -> (s, 2, 2) pixel boundary samples (+m side, -m side)
     sources : dict view -> (s, 2) int8 :class:`~ortho_widgets.base_mesh.boundaries.Source` codes
+    distances : dict view -> (s, 2) float, pixels from the skeleton to the boundary along +m and -m (NaN:
+        none found; interpolated)
     """
 
     positions: np.ndarray
@@ -44,6 +46,7 @@ class PartGeometry:
     axes: np.ndarray
     boundary_points: dict
     sources: dict
+    distances: dict
 
 
 @dataclass
@@ -115,6 +118,7 @@ def reconstruct(
     ring: int = Resolution.ring,
     refine: bool = True,
     parts=None,
+    context: Reconstruction | None = None,
     tolerances: Tolerances = TOLERANCES,
 ) -> Reconstruction:
     """Reconstruct every part of a document as a generalized cylinder.
@@ -126,6 +130,9 @@ def reconstruct(
     ring : vertices per cross-section
     refine : run the local refinement (additions, erosions, marks, occlusion, Eq. 5)
     parts : iterable of part names to reconstruct (default: all, in document order)
+    context : an earlier reconstruction of this document at the same resolution; with ``parts``, the parts
+        it holds that are not reconstructed again still hide and twin the reconstructed ones as they did
+        there (occlusion-aware boundaries), so one part can be redone alone and come out as in a full run
 
     Returns
     -------
@@ -152,7 +159,12 @@ def reconstruct(
     if refine:
         from .refinement import refine_boundaries
 
-        warnings += refine_boundaries(doc, selected, cameras, fields, skeletons, boundaries)
+        batch, frozen = _with_context(doc, selected, context, cameras, skeletons, boundaries, fields)
+        warnings += refine_boundaries(doc, batch[0], cameras, fields, batch[1], batch[2], frozen=frozen)
+        if frozen.any():
+            own = np.flatnonzero(~frozen)
+            skeletons = batch[1].take(own)
+            boundaries = {view: batch[2][view].take(own) for view in VIEW_NAMES}
     now = time.perf_counter()
     timings["boundaries"], clock = (now - clock) * 1e3, now
 
@@ -178,6 +190,42 @@ def reconstruct(
         timings["refine"], clock = (now - clock) * 1e3, now
     timings["total"] = (time.perf_counter() - start) * 1e3
     return result
+
+
+def _with_context(doc, selected, context, cameras, skeletons, boundaries, fields):
+    """The batch the boundary refinement sees: the selected parts and, from ``context``, every other part.
+
+    Returns ``((parts, skeletons, boundaries), frozen)`` in document order, ``frozen`` (c,) bool marking
+    the parts taken from ``context`` (they hide and twin, and are not searched again).
+    """
+    names = set(skeletons.names)
+    others = [
+        part
+        for part in doc.parts
+        if context is not None
+        and part.name not in names
+        and part.name in context.geometry
+        and context.geometry[part.name].positions.shape[0] == len(skeletons.t)
+    ]
+    if not others:
+        return (selected, skeletons, boundaries), np.zeros(len(selected), bool)
+    geometries = [context.geometry[part.name] for part in others]
+    kept = skeletons_from_geometry(others, geometries, cameras, skeletons.t)
+    kept_boundaries = {}
+    for view in VIEW_NAMES:
+        origins, directions, scale = view_rays(cameras[view], kept.positions, getattr(kept, f"m_{view}"))
+        distance = np.array([g.distances[view] for g in geometries])
+        source = np.array([g.sources[view] for g in geometries])
+        kept_boundaries[view] = ViewBoundaries(origins, directions, scale, distance, source)
+    position = {part.name: i for i, part in enumerate(doc.parts)}
+    parts = list(selected) + others
+    order = np.argsort([position[part.name] for part in parts], kind="stable")
+    merged = Skeletons.concatenate([skeletons, kept]).take(order)
+    merged_boundaries = {
+        view: ViewBoundaries.concatenate([boundaries[view], kept_boundaries[view]]).take(order) for view in VIEW_NAMES
+    }
+    frozen = order >= len(selected)
+    return ([parts[i] for i in order], merged, merged_boundaries), frozen
 
 
 def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, tolerances: Tolerances):
@@ -249,5 +297,6 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
             np.stack((e1[index], e2[index]), axis=1),
             {view: points[view][index] for view in VIEW_NAMES},
             {view: boundaries[view].source[index] for view in VIEW_NAMES},
+            {view: boundaries[view].distance[index] for view in VIEW_NAMES},
         )
     return meshes, geometry

@@ -440,24 +440,25 @@ def test_untouched_parts_keep_their_mesh_objects(doc):
     assert model.parts["torso"] is meshes["torso"] and model.parts["arm_r"] is not meshes["arm_r"]
 
 
-def test_a_change_re_runs_the_overlap_component_with_the_refinement(doc):
+def test_a_change_re_runs_the_parts_it_may_hide_and_stays_exact(doc):
     model = Model(doc, **REFINED)
-    full = {name: mesh.vertices.copy() for name, mesh in Model(doc, **REFINED).parts.items()}
     meshes = dict(model.parts)
+    # the right arm (X < 0) lies behind the torso in the side view (that camera stands on +X): it hides nothing
     x, y = model.document.part("arm_r").alignment["front"][1]
     model.move_point("arm_r", "front", 1, (x - 1.0, y))
-    # the arm overlaps the torso in the side view, the head overlaps neither
-    assert model.rerun == ["torso", "arm_r"] and model.parts["head"] is meshes["head"]
+    assert model.rerun == ["arm_r"] and model.parts["torso"] is meshes["torso"]
     assert model.timings["total"] > 0.0 and model.timings["model"] >= 0.0
-    model.move_point("arm_r", "front", 1, (x, y))
-    for name, vertices in full.items():
-        np.testing.assert_allclose(model.parts[name].vertices, vertices, atol=1e-9)
-    meshes = dict(model.parts)
-    model.add_stroke("arm_r", "edge", "front", [[30.0, 60.0], [31.0, 70.0]])  # far from anything the arm sees
-    assert model.rerun == ["torso", "arm_r"] and model.parts["torso"] is meshes["torso"]  # same mesh, same object
+    # the torso lies in front of the arm there: moving it re-runs the arm too (the arm's hidden boundary)
+    tx, ty = model.document.part("torso").alignment["front"][1]
+    model.move_point("torso", "front", 1, (tx + 1.0, ty))
+    assert model.rerun == ["torso", "arm_r"] and model.parts["head"] is meshes["head"]
+    # every mesh equals a full reconstruction of the same document: the others stood in as context
+    fresh = Model(model.document, **REFINED)
+    for name, mesh in fresh.parts.items():
+        np.testing.assert_allclose(model.parts[name].vertices, mesh.vertices, atol=1e-9)
     unfollowed = Model(doc, follow_overlaps=False, **REFINED)
-    unfollowed.move_point("arm_r", "front", 1, (x - 1.0, y))
-    assert unfollowed.rerun == ["arm_r"]
+    unfollowed.move_point("torso", "front", 1, (tx + 1.0, ty))
+    assert unfollowed.rerun == ["torso"]
 
 
 def test_changed_parts_is_an_identity_test(doc):

@@ -17,6 +17,7 @@ def test_residuals_per_part_and_view():
     for name, per_view in result.fit.items():
         assert set(per_view) == {"front", "side"}
         assert all(0.0 <= value < 2.0 for value in per_view.values()), name  # pixels
+    assert all(mesh.is_volume for mesh in result.parts.values())
     assert reconstruct(doc, refine=False).fit == {}
 
 
@@ -27,6 +28,7 @@ def test_clean_tube_contours_lie_on_its_edges():
         for view, half in (("front", 0.3), ("side", 0.2))
     }
     result = reconstruct(document(masks, [part("p", [[0.0, 0.3, 0.0], [0.0, 1.7, 0.0]])]))
+    assert result.parts["p"].is_volume
     assert max(result.fit["p"].values()) < 0.75
     np.testing.assert_allclose(result.geometry["p"].radii[2:-2], np.repeat([[0.3, 0.3, 0.2, 0.2]], 36, 0), rtol=0.02)
 

@@ -44,6 +44,13 @@ def tube_document(*lines, button=False, gap=None, marks=()):
     return doc
 
 
+def solved(doc):
+    """The refined reconstruction of ``doc``, its part checked closed and outward."""
+    result = reconstruct(doc)
+    assert result.parts["p"].is_volume
+    return result
+
+
 def rows(geometry, low, high):
     y = geometry.positions[:, 1]
     return (y > low) & (y < high)
@@ -63,7 +70,7 @@ def test_stray_lines_inside_a_part_do_not_cut_it_short():
 
 def test_an_edge_mark_makes_a_stray_line_count():
     doc = tube_document(SEAM, marks=[("front", SEAM, "edge", 6.0)])
-    g = reconstruct(doc).geometry["p"]
+    g = solved(doc).geometry["p"]
     seam = rows(g, 0.78, 1.22)
     np.testing.assert_allclose(g.radii[seam, 0], 0.12, rtol=0.05)
     assert (g.sources["front"][seam, 0] == Source.MARK).all()
@@ -74,16 +81,16 @@ def test_an_edge_mark_makes_a_stray_line_count():
 
 def test_an_edge_mark_draws_a_missing_line():
     line = np.array([[0.1, 0.5], [0.1, 1.5]])
-    g = reconstruct(tube_document(marks=[("front", line, "edge", 6.0)])).geometry["p"]
+    g = solved(tube_document(marks=[("front", line, "edge", 6.0)])).geometry["p"]
     np.testing.assert_allclose(g.radii[rows(g, 0.6, 1.4), 0], 0.1, rtol=0.05)
 
 
 def test_a_line_that_reaches_the_outline_counts_until_a_background_mark_erases_it():
-    crossing = rows(reconstruct(tube_document(CREASE)).geometry["p"], 0.88, 1.02)
-    g = reconstruct(tube_document(CREASE)).geometry["p"]
+    g = solved(tube_document(CREASE)).geometry["p"]
+    crossing = rows(g, 0.88, 1.02)
     assert np.abs(g.radii[crossing, 0] / RADIUS - 1).max() > 0.2  # not a stray line: it touches the outline
     erase = np.array([[0.225, 1.025], [0.05, 0.85]])  # stops 5 pixels short of the outline
-    result = reconstruct(tube_document(CREASE, marks=[("front", erase, "background", 4.0)]))
+    result = solved(tube_document(CREASE, marks=[("front", erase, "background", 4.0)]))
     g = result.geometry["p"]
     assert result.warnings == []
     np.testing.assert_allclose(g.radii[crossing, 0], RADIUS, rtol=0.04)
@@ -91,10 +98,10 @@ def test_a_line_that_reaches_the_outline_counts_until_a_background_mark_erases_i
 
 def test_an_open_outline_is_reported_and_an_edge_mark_closes_it():
     gap = [[RADIUS - 0.02, 1.2], [RADIUS + 0.02, 1.26]]
-    result = reconstruct(tube_document(SEAM, gap=gap))
+    result = solved(tube_document(SEAM, gap=gap))
     assert any("'p'" in w and "outline" in w for w in result.warnings)
     patch = np.array([[RADIUS, 1.15], [RADIUS, 1.31]])
-    result = reconstruct(tube_document(SEAM, gap=gap, marks=[("front", patch, "edge", 6.0)]))
+    result = solved(tube_document(SEAM, gap=gap, marks=[("front", patch, "edge", 6.0)]))
     assert result.warnings == []
     g = result.geometry["p"]
     np.testing.assert_allclose(g.radii[rows(g, 0.72, 1.28), 0], RADIUS, rtol=0.03)

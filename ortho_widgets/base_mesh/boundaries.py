@@ -283,6 +283,22 @@ class ViewBoundaries:
         """(c, s, 2) float, the distances in world units."""
         return self.distance / self.pixels_per_unit[..., None]
 
+    def take(self, index) -> ViewBoundaries:
+        """The rows of the parts at positions ``index`` (a sequence of ints), in that order."""
+        index = list(index)
+        hidden = None if self.hidden is None else self.hidden[index]
+        return ViewBoundaries(*(getattr(self, name)[index] for name in _ROWS), hidden)
+
+    @classmethod
+    def concatenate(cls, pieces) -> ViewBoundaries:
+        """One view's boundaries of several groups of parts, one after the other (``hidden`` is dropped)."""
+        pieces = list(pieces)
+        return cls(*(np.concatenate([getattr(p, name) for p in pieces]) for name in _ROWS))
+
+
+#: the ViewBoundaries fields with one row per part, in constructor order
+_ROWS = ("origins", "directions", "pixels_per_unit", "distance", "source")
+
 
 def view_rays(camera, positions: np.ndarray, measured: np.ndarray):
     """Ray origins and unit directions in a view for skeleton samples.

@@ -39,6 +39,52 @@ class Skeletons:
     lengths: np.ndarray
     warnings: list[str] = field(default_factory=list)
 
+    def take(self, index) -> Skeletons:
+        """The skeletons at positions ``index`` (a sequence of ints), in that order."""
+        index = list(index)
+        return Skeletons(
+            [self.names[i] for i in index],
+            [self.key_points[i] for i in index],
+            self.t,
+            *(getattr(self, name)[index] for name in _STACKED),
+            [w for w in self.warnings if any(repr(self.names[i]) in w for i in index)],
+        )
+
+    @classmethod
+    def concatenate(cls, pieces) -> Skeletons:
+        """Skeletons sampled alike (same ``t``), one after the other."""
+        pieces = list(pieces)
+        return cls(
+            [n for p in pieces for n in p.names],
+            [k for p in pieces for k in p.key_points],
+            pieces[0].t,
+            *(np.concatenate([getattr(p, name) for p in pieces]) for name in _STACKED),
+            [w for p in pieces for w in p.warnings],
+        )
+
+
+#: the Skeletons fields stacked along the parts axis, in constructor order
+_STACKED = ("positions", "tangents", "normals", "binormals", "m_front", "m_side", "lengths")
+
+
+def skeletons_from_geometry(parts, geometries, cameras: StereoPair, t: np.ndarray) -> Skeletons:
+    """The Skeletons of parts already reconstructed (their ``PartGeometry``), without sampling them again."""
+    positions = np.array([g.positions for g in geometries]).reshape(len(geometries), len(t), 3)
+    tangents = np.array([g.tangents for g in geometries]).reshape(positions.shape)
+    m_front, m_side = pole_directions(tangents)
+    return Skeletons(
+        [part.name for part in parts],
+        [part_key_points(part, cameras) for part in parts],
+        t,
+        positions,
+        tangents,
+        np.array([g.normals for g in geometries]).reshape(positions.shape),
+        np.array([g.binormals for g in geometries]).reshape(positions.shape),
+        m_front,
+        m_side,
+        np.linalg.norm(np.diff(positions, axis=1), axis=-1).sum(axis=1),
+    )
+
 
 def part_key_points(part, cameras: StereoPair) -> np.ndarray:
     """(n, 3) world key points of a part: X from the front view, Z from the side, Y their mean."""

@@ -25,7 +25,7 @@ from traitlets import Bool, Dict, Enum, Float, HasTraits, Instance, Int, List, T
 from ..config import Resolution
 from ..document import Document, DocumentError, Part, ViewSpec
 from ..geometry.cameras import VIEW_NAMES
-from ..reconstruct import concatenate, edge_field, reconstruct
+from ..reconstruct import Reconstruction, concatenate, edge_field, reconstruct
 from . import edits
 from .edits import STROKE_LISTS
 from .history import History
@@ -90,10 +90,10 @@ class Model(HasTraits):
     doc : :class:`~ortho_widgets.document.Document` (copied: the model owns its documents)
     samples, ring : the meshes' resolution (cross-sections along a skeleton, vertices per section)
     refine : run the local refinement (additions, erosions, marks, occlusion)
-    follow_overlaps : with ``refine``, re-run with a changed part every part connected to it through
-        footprints that overlap in a view (the refinement's occlusion compares the parts it reconstructs
-        together, so this keeps each mesh equal to a full reconstruction's); False re-runs the changed
-        parts only
+    follow_overlaps : with ``refine``, re-run with a changed part the parts whose boundaries may depend on
+        it (transitively): those whose footprint overlaps its own, before or after the change, in a view
+        where it comes nearer to the camera (it may hide them); False re-runs the changed parts only. Every
+        re-run part sees the others as they are (``reconstruct(..., context=)``)
 
     Every action applies and re-runs the touched parts synchronously, or is rejected with :attr:`error`
     set and nothing changed; inside :meth:`hold` actions apply to :attr:`document` at once and the meshes
@@ -159,7 +159,7 @@ class Model(HasTraits):
         own = doc.copy()
         edits.freeze(own)
         start = time.perf_counter()
-        meshes, geometry, warnings, timings = self._reconstruct(own, set(own.part_names))
+        meshes, geometry, warnings, timings = self._reconstruct(own, set(own.part_names), context=False)
         self._settled = own
         self._footprints = self._new_footprints(own, geometry)
         self._publish(own, meshes, geometry, warnings, timings, start, count=False)
@@ -582,9 +582,8 @@ class Model(HasTraits):
         changed, removed = edits.changed_parts(base, new)
         names = new.part_names
         run = set(changed)
-        if self._follow:  # the whole overlap component of what changed, as it was
-            run = self._component(run, [self._footprints[n] for n in changed + removed if n in self._footprints],
-                                  self._footprints, names)
+        if self._follow:  # and what they hid before the change
+            run |= self._hidden_by(changed + removed, self._footprints, names)
         timings: dict = {}
         try:
             while True:
@@ -592,10 +591,10 @@ class Model(HasTraits):
                 for step, ms in spent.items():
                     timings[step] = timings.get(step, 0.0) + ms
                 footprints = self._new_footprints(new, geometry)
-                grown = self._component(run, [footprints[n] for n in run], footprints, names) if self._follow else run
+                grown = run | self._hidden_by(changed, footprints, names) if self._follow else run
                 if grown == run:
                     break
-                run = grown  # a part now reaches another component: run the union together
+                run = grown  # a changed part now hides another one: run that too
         except Exception as failure:  # noqa: BLE001 - any failure keeps the last good meshes
             if self.document is not base:
                 self._publish_document(base, False)
@@ -614,12 +613,14 @@ class Model(HasTraits):
         self._publish(new, parts, geometry, warnings, timings, start, run=run, select=select)
         return True
 
-    def _reconstruct(self, doc, names) -> tuple[dict, dict, list, dict]:
-        """(meshes, geometry, [(names, warning)], timings) of the parts ``names`` of ``doc``."""
+    def _reconstruct(self, doc, names, *, context: bool = True) -> tuple[dict, dict, list, dict]:
+        """(meshes, geometry, [(names, warning)], timings) of the parts ``names`` of ``doc``; with ``context``
+        the current parts' geometry stands for the parts not re-run (they still hide and twin)."""
         if not names:
             return {}, {}, [], {}
         ordered = [name for name in doc.part_names if name in names]
-        result = reconstruct(doc, parts=ordered, **self._options)
+        others = Reconstruction(self.parts, self.geometry) if context else None
+        result = reconstruct(doc, parts=ordered, context=others, **self._options)
         return result.parts, result.geometry, [(ordered, message) for message in result.warnings], result.timings
 
     def _publish(self, doc, parts, geometry, warnings, timings, start, *, run=None, select=False,
@@ -682,7 +683,8 @@ class Model(HasTraits):
     def _new_footprints(self, doc, geometry) -> dict:
         """``self._footprints`` updated with the re-run parts' ``{view: (x0, y0, x1, y1)}`` pixel boxes.
 
-        A footprint bounds the part's projected skeleton samples and its boundary samples in that view.
+        A footprint bounds the part's projected skeleton samples and its boundary samples in that view;
+        ``footprint["depth"][view]`` is its skeleton's (least, greatest) depth toward that view's camera.
         """
         footprints = dict(self._footprints)
         names = list(geometry)
@@ -696,27 +698,35 @@ class Model(HasTraits):
             boundary = np.stack([geometry[name].boundary_points[view].reshape(-1, 2) for name in names])
             points = np.concatenate((skeleton, boundary), axis=1)  # (c, k, 2), NaN where no boundary was found
             boxes[view] = np.concatenate((np.fmin.reduce(points, axis=1), np.fmax.reduce(points, axis=1)), axis=1)
+        depths = {view: cameras[view].depth(positions.reshape(-1, 3)).reshape(len(names), -1) for view in VIEW_NAMES}
         for i, name in enumerate(names):
             footprints[name] = {view: boxes[view][i] for view in VIEW_NAMES}
+            footprints[name]["depth"] = {view: (depths[view][i].min(), depths[view][i].max()) for view in VIEW_NAMES}
         return footprints
 
     @staticmethod
-    def _component(run: set, boxes: list, footprints: dict, names) -> set:
-        """``run`` and every part reachable from ``boxes`` through footprints that overlap in a view.
+    def _hidden_by(changed, footprints: dict, names) -> set:
+        """The parts whose boundaries may depend on the ``changed`` parts, transitively.
 
-        The refinement's occlusion and twin tests look at the parts reconstructed together, so a part's
-        mesh is exact only when its whole overlap component is in the batch.
+        Part p depends on part q when, in some view, their footprints overlap and q comes nearer to that
+        camera somewhere than p does somewhere (q may hide p, or be its twin): the refinement's occlusion
+        and twin tests read q's boundary when searching p's.
         """
-        run, frontier = set(run), list(boxes)
-
-        def reached(name: str) -> bool:
-            return any(_boxes_touch(footprints[name][view], box[view]) for box in frontier for view in VIEW_NAMES)
-
+        found, frontier = set(), [name for name in changed if name in footprints]
         while frontier:
-            found = [name for name in names if name not in run and name in footprints and reached(name)]
-            run.update(found)
-            frontier = [footprints[name] for name in found]
-        return run
+            near = frontier.pop()
+            mine = footprints[near]
+            for other in names:
+                theirs = footprints.get(other)
+                if other in found or other in changed or theirs is None:
+                    continue
+                if any(
+                    mine["depth"][view][1] > theirs["depth"][view][0] and _boxes_touch(theirs[view], mine[view])
+                    for view in VIEW_NAMES
+                ):
+                    found.add(other)
+                    frontier.append(other)
+        return found
 
     # -- internals: strokes ---------------------------------------------------------------------------
     def _id_of(self, stroke, kind: str) -> str:

@@ -26,25 +26,30 @@ __all__ = ["SETTINGS", "RefinementSettings", "refine_boundaries", "refine_meshes
 
 
 def _widths(vb) -> np.ndarray:
-    """(c,) each part's typical full width in a view (world units; NaN where nothing was found)."""
-    both = vb.world().sum(axis=-1)
-    found = np.isfinite(both).any(axis=1)
-    out = np.full(len(both), np.nan)
-    out[found] = np.nanmedian(both[found], axis=1)
-    return out
+    """(c,) each part's typical full width in a view (world units): the median over its samples, NaN where
+    nothing was found."""
+    both = np.sort(vb.world().sum(axis=-1), axis=1)  # NaN sorts last
+    found = np.isfinite(both).sum(axis=1)
+    rows = np.arange(len(both))
+    low = both[rows, np.maximum((found - 1) // 2, 0)]
+    high = both[rows, np.maximum(found // 2, 0)]
+    return np.where(found > 0, 0.5 * (low + high), np.nan)
 
 
 def refine_boundaries(
-    doc, parts, cameras, fields, skeletons, boundaries, *, settings: RefinementSettings = SETTINGS
+    doc, parts, cameras, fields, skeletons, boundaries, *, frozen=None, settings: RefinementSettings = SETTINGS
 ) -> list:
     """Refine every part's boundary samples in both views, in place; returns warnings naming the parts.
 
-    ``boundaries[view].distance`` and ``.source`` are updated (see :mod:`.search`).
+    ``boundaries[view].distance`` and ``.source`` are updated (see :mod:`.search`). ``frozen`` (c,) bool
+    marks parts whose boundaries are final already (from an earlier reconstruction): they hide and twin
+    the others but are not searched again.
     """
+    frozen = np.zeros(len(parts), bool) if frozen is None else np.asarray(frozen, bool)
     widths = {view: _widths(boundaries[view]) for view in VIEW_NAMES}
     capped = np.zeros(skeletons.positions.shape[:2], bool)
     for index, part in enumerate(parts):
-        if getattr(part, "erosions", None):
+        if getattr(part, "erosions", None) and not frozen[index]:
             capped[index] = cap_samples(part, {view: boundaries[view].origins[index] for view in VIEW_NAMES})
     warnings = []
     for view in VIEW_NAMES:
@@ -60,6 +65,7 @@ def refine_boundaries(
             widths[other],
             capped,
             settings,
+            frozen=frozen,
         )
     return warnings
 

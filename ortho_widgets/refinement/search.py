@@ -130,6 +130,8 @@ def refine_view(
     other_widths,
     capped,
     settings: RefinementSettings,
+    *,
+    frozen=None,
 ) -> list:
     """Refine the boundaries of every part in one view, in place (see the module).
 
@@ -144,6 +146,7 @@ def refine_view(
     other_widths : (c,) float, each part's width in the other view (world units, NaN if unknown)
     capped : (c, s) bool, samples inside a cap that an erosion stroke redraws
         (:func:`~ortho_widgets.refinement.erosion.cap_samples`): left to the interpolation
+    frozen : (c,) bool, parts whose boundaries are final already: they only hide and twin the others
 
     Returns
     -------
@@ -153,6 +156,7 @@ def refine_view(
     c, s = vb.origins.shape[:2]
     if c == 0:
         return []
+    frozen = np.zeros(c, bool) if frozen is None else frozen
     vb.hidden = np.full((c, s, 2, 2), np.nan)
     diagonal = float(np.hypot(*field.shape))
     sign = np.array([1.0, -1.0])
@@ -171,7 +175,7 @@ def refine_view(
     # 1. marks: a part with marks in this view searches its own edges
     edges = [None] * c
     for p, part in enumerate(parts):
-        marks = _in_view(getattr(part, "marks", None), view)
+        marks = [] if frozen[p] else _in_view(getattr(part, "marks", None), view)
         if marks:
             edges[p] = part_edges(field, marks)
             vb.distance[p] = march_to_edges(edges[p].field, rays_o[p], rays_d[p], diagonal).reshape(s, 2)
@@ -213,7 +217,7 @@ def refine_view(
     # 3. nearest part first; a part with nothing to pass and no strokes keeps its first hits
     first_stray = [stray[p][labels[p]].any() for p in range(c)]
     for p in np.argsort(-depth.mean(axis=1), kind="stable"):
-        if not (
+        if frozen[p] or not (
             first_stray[p] or occluders[p].any() or edges[p] is not None or additions[p] or caps[p] or capped[p].any()
         ):
             continue

@@ -1,0 +1,39 @@
+"""One part reconstructed alone, with the others as context, comes out as in a full reconstruction."""
+
+import numpy as np
+import pytest
+
+from ortho_widgets import reconstruct
+from ortho_widgets.data import sample_document
+
+
+@pytest.fixture(scope="module")
+def doc():
+    return sample_document()
+
+
+@pytest.fixture(scope="module")
+def full(doc):
+    return reconstruct(doc, samples=24, ring=16)
+
+
+def test_each_part_alone_with_context_equals_the_full_run(doc, full):
+    for name in doc.part_names:
+        alone = reconstruct(doc, samples=24, ring=16, parts=[name], context=full)
+        assert list(alone.parts) == [name]
+        np.testing.assert_array_equal(alone.parts[name].vertices, full.parts[name].vertices)
+        for view in ("front", "side"):
+            np.testing.assert_array_equal(alone.geometry[name].sources[view], full.geometry[name].sources[view])
+
+
+def test_without_context_the_torso_loses_what_the_arms_hide(doc, full):
+    # in the side view the near arm covers the torso: alone, the torso stops at the arm's outline
+    alone = reconstruct(doc, samples=24, ring=16, parts=["torso"])
+    depth = np.ptp(alone.parts["torso"].vertices[:, 2])
+    assert depth < 0.9 * np.ptp(full.parts["torso"].vertices[:, 2])
+
+
+def test_context_at_another_resolution_is_ignored(doc, full):
+    alone = reconstruct(doc, samples=30, ring=16, parts=["torso"], context=full)
+    reference = reconstruct(doc, samples=30, ring=16, parts=["torso"])
+    np.testing.assert_array_equal(alone.parts["torso"].vertices, reference.parts["torso"].vertices)
