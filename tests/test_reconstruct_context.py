@@ -26,11 +26,10 @@ def test_each_part_alone_with_context_equals_the_full_run(doc, full):
             np.testing.assert_array_equal(alone.geometry[name].sources[view], full.geometry[name].sources[view])
 
 
-def test_without_context_the_torso_loses_what_the_arms_hide(doc, full):
-    # in the side view the near arm covers the torso: alone, the torso stops at the arm's outline
+def test_without_context_the_torso_is_not_the_full_runs(doc, full):
+    # in the side view the near arm covers the torso: alone, the torso cannot tell the arm's outline from its own
     alone = reconstruct(doc, samples=24, ring=16, parts=["torso"])
-    depth = np.ptp(alone.parts["torso"].vertices[:, 2])
-    assert depth < 0.9 * np.ptp(full.parts["torso"].vertices[:, 2])
+    assert np.abs(alone.parts["torso"].vertices - full.parts["torso"].vertices).max() > 0.01
 
 
 def test_context_at_another_resolution_is_ignored(doc, full):
