@@ -1,8 +1,9 @@
 """Quality of the reconstruction on real character meshes, and how its cost scales.
 
 For every case in ``benchmarks/cases/`` (made by ``make_cases.py``, strokes placed by hand): reconstruct
-``doc.json`` (alignment strokes only, ``refine=False``) and ``doc_refined.json`` (with refinement strokes,
-``refine=True``), compare each with ``truth.ply`` and write ``docs/quality.md`` with one picture per case under
+``doc.json`` (alignment strokes only) as the base mesh alone (``refine=False``) and with the whole pipeline
+(``refine=True``: regions and occlusion need no stroke), and ``doc_refined.json`` (with refinement strokes),
+compare each with ``truth.ply`` and write ``docs/quality.md`` with one picture per case under
 ``docs/images/quality/``. Then time the reconstruction against the number of parts and the resolution and write
 the plot and a linear fit into ``docs/benchmarks.md`` (section "scaling"). Run from the repository root:
 
@@ -37,8 +38,14 @@ IMAGES = DOCS / "images" / "quality"
 TARGETS = {"silhouette": 0.95, "volume": 0.85}
 #: voxels along the longest side when a shape is not a closed volume (exact booleans otherwise)
 VOXELS = 256
-#: the two settings every case is scored in: (label, document file, refine)
-SETTINGS = (("alignment only", "doc.json", False), ("refined", "doc_refined.json", True))
+#: the settings every case is scored in: (label, document file, refine); the targets are for the last two
+SETTINGS = (
+    ("base mesh only", "doc.json", False),
+    ("alignment strokes only", "doc.json", True),
+    ("with refinement strokes", "doc_refined.json", True),
+)
+#: the settings whose means are held to the targets
+TARGETED = ("alignment strokes only", "with refinement strokes")
 #: the CC BY meshes, whose authors are credited under every picture of them
 CREDIT_KEYS = ("CC BY",)
 
@@ -172,7 +179,7 @@ def run_cases(names: list[str], *, pictures: bool = True) -> dict:
             doc = Document.load(path)
             figures, result, targets = score(doc, truth, refine=refine)
             per_case[label], results[label] = figures, result
-            print(f"{name:12s} {label:15s} {format_row(figures)}")
+            print(f"{name:12s} {label:24s} {format_row(figures)}")
         if pictures and results:
             case_picture(doc, truth, results, targets, IMAGES / f"{name}.png")
         scores[name] = per_case
@@ -210,9 +217,9 @@ def quality_markdown(scores: dict) -> str:
         "time is the median of 5 reconstructions with the drawings' edges cached.",
         "",
     ]
-    for label, _, refine in SETTINGS:
+    for label, file, refine in SETTINGS:
         lines += [
-            f"### {label.capitalize()} (`reconstruct(doc, refine={refine})`)",
+            f"### {label[0].upper() + label[1:]} (`{file}`, `reconstruct(doc, refine={refine})`)",
             "",
             "| case | parts | strokes | silhouette IoU front | silhouette IoU side | volume IoU | Chamfer "
             "| time (ms) |",
@@ -235,6 +242,9 @@ def quality_markdown(scores: dict) -> str:
             "side": m["side"] >= TARGETS["silhouette"],
             "volume": m["volume"] >= TARGETS["volume"],
         }
+        if label not in TARGETED:
+            lines += ["", "The paper's global step alone, for reference (no target).", ""]
+            continue
         lines += [
             "",
             f"Targets: mean silhouette IoU >= {TARGETS['silhouette']} in both views (front "
@@ -245,7 +255,8 @@ def quality_markdown(scores: dict) -> str:
     lines += [
         "### Pictures",
         "",
-        "Per case, one row per setting (top: alignment only, bottom: refined): the front and side drawings with "
+        "Per case, one row per setting (top to bottom: base mesh only, alignment strokes only, with refinement "
+        "strokes): the front and side drawings with "
         "the truth's outline (blue) and the reconstruction's reprojected outline (red), the reconstruction "
         "(one colour per part) and the ground truth, both from azimuth 35, elevation 15.",
         "",

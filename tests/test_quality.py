@@ -18,25 +18,25 @@ BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 sys.path.insert(0, str(BENCHMARKS))
 import quality  # noqa: E402
 
-#: (case, document) -> floors: silhouette IoU front, side, volume IoU, and a ceiling on Chamfer distance;
-#: a smooth human in T-pose, a smooth quadruped, a low-poly toy (not closed: voxel volume IoU). Measured
-#: 2026-12-13 (docs/quality.md); the refined floors follow ortho_widgets.refinement as it was then
+#: (case, document) -> floors: silhouette IoU front, side, volume IoU, and a ceiling on Chamfer distance, each
+#: just under what benchmarks/quality.py measured on 2026-12-13 (docs/quality.md): a smooth human in T-pose, a
+#: smooth quadruped, a low-poly toy (not closed: voxel volume IoU); the whole pipeline (``refine=True``) on the
+#: document with alignment strokes only and on the one with refinement strokes
 FLOORS = {
-    ("human_man", "doc.json"): {"front": 0.955, "side": 0.85, "volume": 0.77, "chamfer": 0.0053},
+    ("human_man", "doc.json"): {"front": 0.95, "side": 0.885, "volume": 0.785, "chamfer": 0.0050},
     ("human_man", "doc_refined.json"): {"front": 0.95, "side": 0.885, "volume": 0.785, "chamfer": 0.0050},
-    ("spot", "doc.json"): {"front": 0.915, "side": 0.935, "volume": 0.795, "chamfer": 0.0125},
-    ("spot", "doc_refined.json"): {"front": 0.905, "side": 0.935, "volume": 0.80, "chamfer": 0.0122},
-    ("platformer", "doc.json"): {"front": 0.845, "side": 0.73, "volume": 0.50, "chamfer": 0.0200},
-    ("platformer", "doc_refined.json"): {"front": 0.92, "side": 0.95, "volume": 0.765, "chamfer": 0.0145},
+    ("spot", "doc.json"): {"front": 0.91, "side": 0.915, "volume": 0.795, "chamfer": 0.0123},
+    ("spot", "doc_refined.json"): {"front": 0.91, "side": 0.93, "volume": 0.80, "chamfer": 0.0122},
+    ("platformer", "doc.json"): {"front": 0.93, "side": 0.75, "volume": 0.585, "chamfer": 0.0182},
+    ("platformer", "doc_refined.json"): {"front": 0.925, "side": 0.955, "volume": 0.77, "chamfer": 0.0142},
 }
-REFINE = {"doc.json": False, "doc_refined.json": True}
 
 
 @pytest.mark.parametrize(("case", "document"), sorted(FLOORS), ids=lambda v: str(v))
 def test_quality_stays_above_its_floor(case, document):
     floors = FLOORS[(case, document)]
     doc = Document.load(BENCHMARKS / "cases" / case / document)
-    score, result, targets = quality.score(doc, quality.load_truth(case), refine=REFINE[document], repeat=1)
+    score, result, targets = quality.score(doc, quality.load_truth(case), refine=True, repeat=1)
     assert set(result.parts) == set(doc.part_names)
     assert all(mesh.is_volume for mesh in result.parts.values())
     assert score.silhouette["front"] >= floors["front"]

@@ -24,7 +24,6 @@ from ipywidgets import HTML, CallbackDispatcher, Image, Layout, VBox
 
 from ..geometry.curves import SkeletonCurve, remove_coincident
 from ..geometry.edges import edges_for
-from ..geometry.raster import mesh_silhouette
 from .keys import CLICK_TOOLS, DRAG_TOOLS, TOOLS, action_for
 from .state import Pending, UIState
 from .theme import THEME, Theme
@@ -43,6 +42,8 @@ ZOOM_STEP = 1.25
 PAN_STEP = 0.1
 #: points of a curve drawn per key-point segment ("curves" rendering)
 CURVE_DENSITY = 16
+#: fractional bits of the triangle corners the outline's rasteriser gets
+_SUBPIXEL_BITS = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,6 +122,7 @@ class ViewCanvas(VBox):
         self._deferred: set | None = None
         self._images: dict = {}  # "drawing" / "edges" -> (pixels array, Image widget)
         self._silhouettes: dict = {}  # part name -> (mesh, camera, mask, (points, counts))
+        self._drawn: dict = {}  # layer -> (zoom, offset, shapes) last sent, so an unchanged layer is not resent
         height, width = self._image_shape()
         scale = min(1.0, MAX_CANVAS_PX / max(height, width))
         size = (max(1, round(width * scale)), max(1, round(height * scale)))
@@ -496,6 +498,7 @@ class ViewCanvas(VBox):
 
     def redraw(self) -> None:
         """Draw every layer from the model and the shared state (after a reload, a new image...)."""
+        self._drawn.clear()
         self.request(*LAYERS)
 
     def _client_ready(self, *layers: str) -> None:
@@ -506,6 +509,8 @@ class ViewCanvas(VBox):
         makes the next command name its canvas (ipycanvas issue #322).
         """
         ipycanvas.canvas._CANVAS_MANAGER._current_canvas = None
+        for name in layers:
+            self._drawn.pop(name, None)
         self.request(*layers)
 
     def scene(self, layer: str) -> list[Shape]:
@@ -515,18 +520,25 @@ class ViewCanvas(VBox):
         return getattr(self, f"_scene_{layer}")()
 
     def _render(self, *layers: str) -> None:
-        if not layers:
-            return
+        """Send the layers whose shapes or transform differ from what they last sent, in one batch."""
         z, (tx, ty) = self.zoom, self.offset
+        changed = []
+        for name in layers:
+            drawn = (z, (tx, ty), self.scene(name))
+            if not _same_drawing(self._drawn.get(name), drawn):
+                self._drawn[name] = drawn
+                changed.append(name)
+        if not changed:
+            return
         with hold_canvas():
-            for name in layers:
+            for name in changed:
                 canvas = self.layers[name]
                 canvas.reset_transform()
                 canvas.clear()
                 canvas.set_transform(z, 0, 0, z, tx, ty)
                 canvas.line_cap = "round"
                 canvas.line_join = "round"
-                for shape in self.scene(name):
+                for shape in self._drawn[name][2]:
                     _draw(canvas, shape, z)
 
     def _scene_drawing(self) -> list[Shape]:
@@ -649,7 +661,7 @@ class ViewCanvas(VBox):
         shape = self._image_shape()
         cached = self._silhouettes.get(name)
         if cached is None or cached[0] is not mesh or cached[1] != camera or cached[2].shape != shape:
-            mask = mesh_silhouette(mesh, camera, shape)
+            mask = _silhouette_mask(mesh, camera, shape)
             cached = (mesh, camera, mask, _contours(mask))
             self._silhouettes[name] = cached
         for stale in set(self._silhouettes) - set(self.model.parts):
@@ -682,6 +694,41 @@ class ViewCanvas(VBox):
 def _rgba(pixels: np.ndarray) -> np.ndarray:
     """(H, W, 3) uint8 RGB -> (H, W, 4) opaque RGBA."""
     return np.dstack((pixels, np.full(pixels.shape[:2], 255, np.uint8)))
+
+
+def _silhouette_mask(mesh, camera, shape) -> np.ndarray:
+    """The (H, W) bool silhouette of a closed ``trimesh.Trimesh`` seen by ``camera``: OpenCV fills its projected
+    triangles of one orientation (every pixel of a closed surface's projection is covered by a triangle facing
+    the camera and by one facing away, so one half of the triangles covers it; ~2 ms for 2 560 faces).
+
+    OpenCV fills the pixels a triangle touches, so the mask can reach one pixel beyond
+    :func:`~ortho_widgets.geometry.raster.silhouette_mask` (pixel centres inside).
+    """
+    corners = camera.project(np.asarray(mesh.vertices, dtype=np.float64))[np.asarray(mesh.faces)]  # (m, 3, 2)
+    u, v = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+    one_side = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0] > 0
+    # OpenCV puts pixel i's centre at i (ours is at i + 0.5); 4 fractional bits
+    triangles = np.round((corners[one_side] - 0.5) * (1 << _SUBPIXEL_BITS)).astype(np.int32)
+    mask = np.zeros((int(shape[0]), int(shape[1])), np.uint8)
+    for triangle in triangles:
+        cv2.fillConvexPoly(mask, triangle, 1, lineType=cv2.LINE_8, shift=_SUBPIXEL_BITS)
+    return mask.view(bool)
+
+
+def _same_drawing(a, b) -> bool:
+    """Two (zoom, offset, shapes) of a layer draw the same: same transform, same shapes in the same order."""
+    if a is None or a[:2] != b[:2] or len(a[2]) != len(b[2]):
+        return False
+    return all(_same_shape(p, q) for p, q in zip(a[2], b[2], strict=True))
+
+
+def _same_shape(a: Shape, b: Shape) -> bool:
+    if (a.tag, a.kind, a.colour, a.width, a.dash, a.alpha, a.counts, a.image_px) != \
+            (b.tag, b.kind, b.colour, b.width, b.dash, b.alpha, b.counts, b.image_px):
+        return False
+    if a.kind == "image":  # an image widget's value is replaced when its pixels change
+        return a.image is b.image and a.image.value is b.image.value
+    return a.points is b.points or np.array_equal(a.points, b.points)
 
 
 def _contours(mask: np.ndarray) -> tuple[np.ndarray, tuple]:

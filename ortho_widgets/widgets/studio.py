@@ -27,6 +27,8 @@ from .toolbar import Toolbar
 CANVAS_WIDTH = {"alone": 640, "beside": 360}
 #: 3D preview size (CSS pixels) alone (V3D) and beside the views
 PREVIEW_SIZE = {"alone": 640, "beside": 360}
+#: decimals the calibration boxes show
+CALIBRATION_DECIMALS = 2
 #: mesh formats of the download, with their MIME types
 EXPORTS = {"glb": "model/gltf-binary", "obj": "model/obj", "stl": "model/stl"}
 _WIDE = Layout(width="auto")
@@ -49,6 +51,9 @@ class Studio(VBox):
             model = Model.sample()
         self.model = model
         self.state = UIState()
+        # the preview observes the model first: a settled change reaches the 3D view before the canvases redraw
+        self.preview = Preview3D(model, state=self.state, theme=theme, width=PREVIEW_SIZE["beside"],
+                                 height=PREVIEW_SIZE["beside"])
         self.front = ViewCanvas(model, "front", state=self.state, theme=theme)
         self.side = ViewCanvas(model, "side", state=self.state, theme=theme)
         self.canvases = {"front": self.front, "side": self.side}
@@ -56,8 +61,6 @@ class Studio(VBox):
         for canvas in self.canvases.values():
             canvas.on_action(self.perform)
             canvas.canvas.on_msg(lambda _, content, buffers, canvas=canvas: setattr(self, "_active", canvas))
-        self.preview = Preview3D(model, state=self.state, theme=theme, width=PREVIEW_SIZE["beside"],
-                                 height=PREVIEW_SIZE["beside"])
         self.toolbar = Toolbar(model, self.state, self.perform, preview=self.preview)
         self.status = HTML()
         self.path = Text(value=str(path), description="File", layout=Layout(width="320px"))
@@ -210,20 +213,27 @@ class Studio(VBox):
             return
         self.model.set_images(**{view: pixels})
 
-    def _sync_calibration(self, change=None) -> None:
+    def _calibration_values(self) -> dict:
+        """The document's calibration, full precision, keyed like :attr:`calibration`'s number boxes."""
         views = self.model.document.views
+        return {"row": views["front"].origin[1], "front_x": views["front"].origin[0],
+                "side_x": views["side"].origin[0], "scale": views["front"].pixels_per_unit}
+
+    def _sync_calibration(self, change=None) -> None:
+        """Show the calibration rounded to :data:`CALIBRATION_DECIMALS` (the document keeps its precision)."""
         c = self.calibration
-        c["row"].value = views["front"].origin[1]
-        c["front_x"].value = views["front"].origin[0]
-        c["side_x"].value = views["side"].origin[0]
-        c["scale"].value = views["front"].pixels_per_unit
-        c["flip"].value = views["side"].flip
+        for key, value in self._calibration_values().items():
+            c[key].value = round(float(value), CALIBRATION_DECIMALS)
+        c["flip"].value = self.model.document.views["side"].flip
 
     def _calibrate(self) -> None:
+        """Apply the boxes; a box the user left as shown keeps the document's full-precision value."""
         c = self.calibration
-        row = c["row"].value
-        self.model.set_calibration(origin={"front": (c["front_x"].value, row), "side": (c["side_x"].value, row)},
-                                   pixels_per_unit=c["scale"].value, flip=c["flip"].value)
+        value = {key: full if c[key].value == round(float(full), CALIBRATION_DECIMALS) else c[key].value
+                 for key, full in self._calibration_values().items()}
+        row = value["row"]
+        self.model.set_calibration(origin={"front": (value["front_x"], row), "side": (value["side_x"], row)},
+                                   pixels_per_unit=value["scale"], flip=c["flip"].value)
 
     def _offer_download(self) -> None:
         file_type = self.export_format.value
