@@ -26,7 +26,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from report import DOCS, machine, median_ms, write_section  # noqa: E402
 
 from ortho_widgets import reconstruct  # noqa: E402
-from ortho_widgets.document import Document  # noqa: E402
+from ortho_widgets.document import Document, Part  # noqa: E402
 from ortho_widgets.geometry.cameras import VIEW_NAMES  # noqa: E402
 from ortho_widgets.geometry.raster import mesh_silhouette, outline  # noqa: E402
 from ortho_widgets.metrics import chamfer_distance, silhouette_iou, volume_iou  # noqa: E402
@@ -276,11 +276,30 @@ def quality_markdown(scores: dict) -> str:
 
 # -- scaling -------------------------------------------------------------------------------------------------
 def scaling_document(base: Document, parts: int) -> Document:
-    """``base`` with its parts repeated (renamed) until there are ``parts`` of them."""
-    data = base.to_dict()
-    source = data["parts"]
-    data["parts"] = [dict(source[i % len(source)], name=f"p{i}") for i in range(parts)]
-    return Document.from_dict(data, base_dir=base.base_dir)
+    """A crowd: copies of ``base``'s character side by side in wider drawings, ``parts`` parts in all.
+
+    Copy k stands k drawing-widths to the right in both views (so its parts overlap only each other, as in
+    one character), its parts renamed; the last copy may be partial.
+    """
+    copies = -(-parts // len(base.parts))
+    views = {}
+    for name, view in base.views.items():
+        views[name] = np.hstack([view.pixels] * copies)
+    doc = Document.from_images(
+        views["front"],
+        views["side"],
+        origin={name: base.views[name].origin for name in views},
+        pixels_per_unit={name: base.views[name].pixels_per_unit for name in views},
+    )
+    width = {name: base.views[name].shape[1] for name in views}
+    for i in range(parts):
+        part = base.parts[i % len(base.parts)]
+        shift = (i // len(base.parts)) * np.array([[1.0, 0.0]])
+        doc.parts.append(
+            Part(f"p{i}", {name: part.alignment[name] + shift * width[name] for name in views},
+                 part.additions, part.erosions, part.marks)
+        )
+    return doc
 
 
 def fit_line(x, y) -> dict:
@@ -351,7 +370,7 @@ def scaling(case: str = "makehuman") -> str:
         "## Scaling",
         "",
         f"`python benchmarks/quality.py` on {machine()}; best of 9 (the machine is shared). Left: the `{case}` "
-        f"case's {n_base} parts repeated to 1..64 parts (default resolution). Right: its document at other "
+        f"case's {n_base}-part character repeated side by side (a crowd in wider drawings) to 1..64 parts (default resolution). Right: its document at other "
         "resolutions, one knob at a time. Drawings' edges cached.",
         "",
         "![scaling](images/scaling.png)",

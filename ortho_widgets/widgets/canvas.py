@@ -13,6 +13,7 @@ corner; the canvas shows them through a zoom and an offset (``canvas = zoom * im
 
 from __future__ import annotations
 
+import asyncio
 import time
 from dataclasses import dataclass, field
 
@@ -42,6 +43,9 @@ ZOOM_STEP = 1.25
 PAN_STEP = 0.1
 #: points of a curve drawn per key-point segment ("curves" rendering)
 CURVE_DENSITY = 16
+#: seconds a redraw waits when a kernel's event loop runs: the requests of a burst of events (a drag's moves,
+#: a release and its new meshes) go as one redraw per layer, and the 3D preview's update leaves the kernel first
+REDRAW_DELAY_S = 0.02
 #: fractional bits of the triangle corners the outline's rasteriser gets
 _SUBPIXEL_BITS = 4
 
@@ -120,6 +124,8 @@ class ViewCanvas(VBox):
         self._last_click = (-np.inf, None)  # (time, (x, y) image pixels)
         self._last_canvas_xy = None
         self._deferred: set | None = None
+        self._scheduled: set = set()  # layers waiting for the redraw timer
+        self._timer = None  # the event loop's handle of that timer
         self._images: dict = {}  # "drawing" / "edges" -> (pixels array, Image widget)
         self._silhouettes: dict = {}  # part name -> (mesh, camera, mask, (points, counts))
         self._drawn: dict = {}  # layer -> (zoom, offset, shapes) last sent, so an unchanged layer is not resent
@@ -177,7 +183,7 @@ class ViewCanvas(VBox):
         finally:
             if outer:
                 layers, self._deferred = self._deferred, None
-                self._render(*(name for name in LAYERS if name in layers))
+                self._schedule(layers)
 
     def on_action(self, callback, remove: bool = False) -> None:
         """Register ``callback(action: str)`` for the actions this canvas passes on (``"save"``, ``"load"``)."""
@@ -490,11 +496,29 @@ class ViewCanvas(VBox):
 
     # -- drawing --------------------------------------------------------------------------------------
     def request(self, *layers: str) -> None:
-        """Redraw ``layers`` now, or once at the end of the event being handled."""
+        """Redraw ``layers``: once at the end of the event being handled, and, in a running kernel, once per
+        :data:`REDRAW_DELAY_S` (without an event loop, e.g. in a script or a test, at once)."""
         if self._deferred is not None:
             self._deferred.update(layers)
         else:
-            self._render(*layers)
+            self._schedule(layers)
+
+    def _schedule(self, layers) -> None:
+        if not layers:
+            return
+        try:
+            loop = asyncio.get_running_loop()
+        except RuntimeError:  # no event loop in this thread: draw now
+            self._render(*(name for name in LAYERS if name in layers))
+            return
+        self._scheduled.update(layers)
+        if self._timer is None:
+            self._timer = loop.call_later(REDRAW_DELAY_S, self._flush)
+
+    def _flush(self) -> None:
+        """The redraw timer: draw what was requested since it started."""
+        layers, self._scheduled, self._timer = self._scheduled, set(), None
+        self._render(*(name for name in LAYERS if name in layers))
 
     def redraw(self) -> None:
         """Draw every layer from the model and the shared state (after a reload, a new image...)."""
