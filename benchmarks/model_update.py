@@ -61,6 +61,27 @@ def drag_step_ms(model: Model, name: str, count: int = 50) -> float:
     return statistics.median(times)
 
 
+def bytes_per_update(doc, names) -> dict:
+    """Preview3D's bytes on the wire per move, over the raw float32 positions + uint32 indices of the part."""
+    from pytest import MonkeyPatch
+
+    from ortho_widgets.widgets import Preview3D
+    from wire import install
+
+    ratios = {}
+    with MonkeyPatch.context() as patch:
+        recorder = install(patch)
+        model = Model(doc)
+        Preview3D(model)
+        for name in names:
+            x, y = model.document.part(name).alignment["front"][1]
+            recorder.clear()
+            model.move_point(name, "front", 1, (x + 1.0, y))
+            mesh = model.parts[name]
+            ratios[name] = recorder.wire_bytes() / (mesh.vertices.size * 4 + mesh.faces.size * 4)
+    return ratios
+
+
 def median(figures: list[dict], key: str) -> float:
     return statistics.median(f[key] for f in figures)
 
@@ -74,6 +95,7 @@ def main() -> None:
         model = Model(doc, **options)
         results[mode] = {name: moves(model, name, MOVES) for name in names}
     drag = drag_step_ms(Model(doc), "arm_r")
+    wire = bytes_per_update(doc, names)
 
     lines = [
         "## The model update",
@@ -113,17 +135,28 @@ def main() -> None:
                  for per_part in results.values()]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
         print(f"  {name:10s} " + "  ".join(cells))
+    worst = max(wire.values())
     lines += [
         "",
         f"One move inside `Model.hold()` (a drag: checked and shown, meshes deferred to the end): {drag:.3f} ms "
         "median.",
         "",
-        "The default re-runs the moved part's whole overlap component (7 of the sample's 8 parts; the head "
-        "stands alone) because the refinement's occlusion compares the parts reconstructed together: the "
-        "torso reconstructed alone comes out about 20 % thinner than in a full reconstruction. Parts whose "
-        "mesh comes out the same keep their object, so the preview re-sends only the moved part's. Re-running "
-        "the moved part only meets the target but is wrong where occlusion matters (`docs/notes/model.md`). "
-        "The machine was shared with other jobs; repeated runs differ by up to about 40 %.",
+        "The default re-runs the moved part and, transitively, the parts whose boundaries may depend on it "
+        "(those it may hide in a view: overlapping footprints, nearer to the camera somewhere); every re-run "
+        "part sees the others through `reconstruct(..., context=)`, so each mesh equals a full reconstruction's "
+        "(tested). On Pip that is most of the character for any part but the head, hence the time; the "
+        "refinement's occlusion test is the cost (the base mesh alone updates in well under the target). "
+        "Re-running the moved part only (`follow_overlaps=False`) is exact for that part but leaves a part "
+        "it hides as it was until that part is touched.",
+        "",
+        "### Bytes per update",
+        "",
+        "The 3D preview's messages for one move (default model; `benchmarks/wire.py` sizes every comm message as "
+        "the kernel frames and signs it), over the raw float32 positions and uint32 indices of the moved part: "
+        + ", ".join(f"{name} {ratio:.2f}x" for name, ratio in wire.items())
+        + f". Worst {worst:.2f}x against a target of at most 1.2x: {'met' if worst <= 1.2 else 'MISSED'}. Only "
+        "the positions of parts whose mesh changed are sent (float32; the index is reused, normals are "
+        "computed in the browser); a re-run part whose mesh came out the same sends nothing.",
     ]
     print(f"one move inside a hold: {drag:.3f} ms")
     path = write_section("model_update", "\n".join(lines))
