@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import base64
 import io
 import json
@@ -18,9 +19,10 @@ from jupyter_client.session import Session
 
 from ortho_widgets.data import sample_document
 from ortho_widgets.document import Document
+from ortho_widgets.geometry.raster import mesh_silhouette
 from ortho_widgets.model import Model
 from ortho_widgets.widgets import ACTIONS, LAYERS, Preview3D, Studio, UIState, ViewCanvas, action_for
-from ortho_widgets.widgets.canvas import DOUBLE_CLICK_S
+from ortho_widgets.widgets.canvas import DOUBLE_CLICK_S, REDRAW_DELAY_S, _silhouette_mask
 from ortho_widgets.widgets.shortcuts import ShortcutGuard
 from ortho_widgets.widgets.theme import THEME
 
@@ -398,6 +400,71 @@ def test_the_outline_is_the_reprojected_silhouette_of_the_current_mesh(pair, mod
     assert front.scene("outline") == []
 
 
+def test_the_outline_mask_is_the_mesh_silhouette_to_within_its_boundary_pixels(model):
+    for view in ("front", "side"):
+        camera, shape = model.document.cameras[view], model.document.views[view].shape
+        for name, mesh in model.parts.items():
+            reference = mesh_silhouette(mesh, camera, shape)
+            mask = _silhouette_mask(mesh, camera, shape)
+            assert not (reference & ~mask).any(), (view, name)  # every covered pixel centre is in
+            # OpenCV adds the pixels the triangles touch: along the boundary, or where a thin tip has no centre
+            distance = cv2.distanceTransform((~reference).astype(np.uint8), cv2.DIST_L2, 3)
+            assert distance[mask].max() <= 2.5 and mask.sum() < 1.1 * reference.sum(), (view, name)
+
+
+def test_an_unchanged_layer_is_not_sent_again(wire, pair, model):
+    front, side = pair
+    wire.clear()
+    front.request(*LAYERS)
+    assert wire.canvas_commands() == []
+    front.perform("edit")
+    wire.clear()
+    drag(front, TORSO_1, (TORSO_1[0] + 8, TORSO_1[1]))  # the lock keeps the row: the side's points stay
+    sent = {name for name, _ in wire.canvas_commands()}
+    assert "fillCircles" in sent  # the front's key points moved
+    side_drawn = dict(side._drawn)
+    wire.clear()
+    side.request("annotations")
+    assert wire.canvas_commands() == [] and side._drawn == side_drawn
+    front.redraw()  # a full redraw (or a client_ready) sends everything again
+    assert [name for name, _ in wire.canvas_commands()].count("clear") == len(LAYERS)
+
+
+def test_in_a_running_kernel_a_drag_redraws_once_and_after_the_preview(wire, model):
+    async def session():
+        studio = Studio(model)
+        await asyncio.sleep(2 * REDRAW_DELAY_S)
+        studio.perform("edit")
+        start = studio.front.to_canvas(*TORSO_1)
+        wire.clear()
+        drag(studio.front, start, (start[0] + 8, start[1]))
+        positions = {v.position.model_id for v in studio.preview._parts.values()}
+        sent_first = [m[0] for m in wire.messages]
+        assert wire.canvas_commands() == []  # the canvases wait for the timer
+        assert any(comm_id in positions for comm_id in sent_first)  # the preview did not wait
+        await asyncio.sleep(2 * REDRAW_DELAY_S)
+        return wire.canvas_commands()
+
+    commands = asyncio.run(session())
+    layers = [str(args) for name, args in commands if name == "switchCanvas"]
+    # each layer that changed is drawn once: both outlines (new mesh), the front's annotations and overlay
+    # (the moved point, the cursor), the side's annotations and overlay (the selection and its guide row)
+    assert len(layers) == len(set(layers)) == [name for name, _ in commands].count("clear") == 6
+
+
+def test_the_studio_updates_the_preview_before_the_canvases(wire, model):
+    studio = Studio(model)
+    with model.hold():  # a drag: the annotations follow the moves, the meshes settle at the release
+        model.move_point("torso", "front", 1, (290.0, 254.8))
+        wire.clear()
+    positions = {v.position.model_id for v in studio.preview._parts.values()}
+    manager = ipycanvas.canvas._CANVAS_MANAGER.model_id
+    order = [m[0] for m in wire.messages]
+    first_preview = min(i for i, comm_id in enumerate(order) if comm_id in positions)
+    first_canvas = min(i for i, comm_id in enumerate(order) if comm_id == manager)
+    assert first_preview < first_canvas
+
+
 def test_the_drawing_and_its_edges_go_as_lossless_rgba_png(pair, model):
     front, _ = pair
     (drawing,) = front.scene("drawing")
@@ -628,6 +695,18 @@ def test_calibration_is_applied_to_the_model(studio, model):
     assert model.document.views["side"].flip and model.document.views["front"].pixels_per_unit == 365.0
     model.undo()
     assert not c["flip"].value and c["scale"].value == 360.0
+
+
+def test_calibration_boxes_show_two_decimals_and_keep_the_document_precise(studio, model):
+    c = studio.calibration
+    row = model.document.views["front"].origin[1]  # 514.0000000000016 in the sample
+    assert c["row"].value == round(row, 2) != row
+    studio._calibrate()  # nothing edited: the document keeps its values
+    assert model.document.views["front"].origin[1] == row
+    c["front_x"].value = 281.5
+    studio._calibrate()
+    assert model.document.views["front"].origin == (281.5, row)
+    assert model.document.views["side"].origin[1] == row
 
 
 @pytest.mark.parametrize("file_type", ["glb", "obj", "stl"])

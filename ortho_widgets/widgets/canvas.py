@@ -485,6 +485,9 @@ class ViewCanvas(VBox):
             self.state.focus = None
 
     def _parts_changed(self, change) -> None:
+        if self._timer is not None:  # new meshes: let the preview's update (queued already) leave first
+            self._timer.cancel()
+            self._timer = None
         cylinders = self.state.render_mode == "cylinders"
         self.request(*(("outline", "annotations") if cylinders else ("outline",)))
 
