@@ -50,8 +50,7 @@ def main() -> None:
             "full reconstruction, base mesh",
             f"{n_parts} parts",
             base,
-            f"< {TARGETS['base_ms']:.0f} ms and "
-            f"<= {TARGETS['base_vs_sweep']:.0f}x sweep_polygon ({base / sweep:.2f}x)",
+            f"< {TARGETS['base_ms']:.0f} ms and <= {TARGETS['base_vs_sweep']:.0f}x sweep_polygon ({base / sweep:.2f}x)",
             base < TARGETS["base_ms"] and base <= TARGETS["base_vs_sweep"] * sweep,
         ),
         (

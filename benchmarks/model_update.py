@@ -4,8 +4,9 @@ Each part of the bundled sample character in turn has its middle key point moved
 view, epipolar lock on), back and forth; the model re-runs what the move touched and publishes the new
 meshes. Three models: the default (the moved part and the parts it may hide are reconstructed, the
 others standing in as context, so every mesh equals a full reconstruction's), ``follow_overlaps=False``
-(the moved part only) and ``refine=False`` (base meshes only). Prints the figures and writes them into docs/benchmarks.md
-(section "model_update"). Run from the repository root:
+(the moved part only) and ``refine=False`` (base meshes only); then the bytes the 3D preview sends per move.
+Prints the figures and writes them into docs/benchmarks.md (section "model_update"). Run from the repository
+root:
 
     python benchmarks/model_update.py
 """
@@ -44,8 +45,15 @@ def moves(model: Model, name: str, count: int) -> list[dict]:
             raise RuntimeError(f"moving a key point of {name!r} was rejected: {model.error}")
         wall = (time.perf_counter() - start) * 1e3
         if step >= WARMUP:
-            figures.append({"wall": wall, "update": model.last_update_ms, "model": model.timings["model"],
-                            "reconstruct": model.timings["total"], "rerun": len(model.rerun)})
+            figures.append(
+                {
+                    "wall": wall,
+                    "update": model.last_update_ms,
+                    "model": model.timings["model"],
+                    "reconstruct": model.timings["total"],
+                    "rerun": len(model.rerun),
+                }
+            )
     return figures
 
 
@@ -64,9 +72,9 @@ def drag_step_ms(model: Model, name: str, count: int = 50) -> float:
 def bytes_per_update(doc, names) -> dict:
     """Preview3D's bytes on the wire per move, over the raw float32 positions + uint32 indices of the part."""
     from pytest import MonkeyPatch
+    from wire import install
 
     from ortho_widgets.widgets import Preview3D
-    from wire import install
 
     ratios = {}
     with MonkeyPatch.context() as patch:
@@ -121,8 +129,10 @@ def main() -> None:
             f"{model_ms:.2f} | {'yes' if update < TARGET_MS else 'NO'} | "
             f"{'yes' if model_ms < OVERHEAD_TARGET_MS else 'NO'} |"
         )
-        print(f"{mode:42s} {median(pooled, 'rerun'):6.0f} {update:8.2f} {median(pooled, 'reconstruct'):8.2f} "
-              f"{model_ms:8.2f}")
+        print(
+            f"{mode:42s} {median(pooled, 'rerun'):6.0f} {update:8.2f} {median(pooled, 'reconstruct'):8.2f} "
+            f"{model_ms:8.2f}"
+        )
     lines += [
         "",
         "Per part (update ms; parts re-run in brackets):",
@@ -131,8 +141,10 @@ def main() -> None:
         "| --- | " + " | ".join("---:" for _ in results) + " |",
     ]
     for name in names:
-        cells = [f"{median(per_part[name], 'update'):.2f} ({median(per_part[name], 'rerun'):.0f})"
-                 for per_part in results.values()]
+        cells = [
+            f"{median(per_part[name], 'update'):.2f} ({median(per_part[name], 'rerun'):.0f})"
+            for per_part in results.values()
+        ]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
         print(f"  {name:10s} " + "  ".join(cells))
     worst = max(wire.values())

@@ -296,8 +296,13 @@ def scaling_document(base: Document, parts: int) -> Document:
         part = base.parts[i % len(base.parts)]
         shift = (i // len(base.parts)) * np.array([[1.0, 0.0]])
         doc.parts.append(
-            Part(f"p{i}", {name: part.alignment[name] + shift * width[name] for name in views},
-                 part.additions, part.erosions, part.marks)
+            Part(
+                f"p{i}",
+                {name: part.alignment[name] + shift * width[name] for name in views},
+                part.additions,
+                part.erosions,
+                part.marks,
+            )
         )
     return doc
 
@@ -370,7 +375,8 @@ def scaling(case: str = "makehuman") -> str:
         "## Scaling",
         "",
         f"`python benchmarks/quality.py` on {machine()}; best of 9 (the machine is shared). Left: the `{case}` "
-        f"case's {n_base}-part character repeated side by side (a crowd in wider drawings) to 1..64 parts (default resolution). Right: its document at other "
+        f"case's {n_base}-part character repeated side by side (a crowd in wider drawings) to 1..64 parts "
+        "(default resolution). Right: its document at other "
         "resolutions, one knob at a time. Drawings' edges cached.",
         "",
         "![scaling](images/scaling.png)",

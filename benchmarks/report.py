@@ -30,17 +30,13 @@ def machine() -> str:
     return f"{python}, {os.cpu_count()} cores, {platform.machine()}"
 
 
-def write_section(
-    name: str, markdown: str, *, document: str = "benchmarks.md", title: str = "Benchmarks"
-) -> Path:
+def write_section(name: str, markdown: str, *, document: str = "benchmarks.md", title: str = "Benchmarks") -> Path:
     """Replace (or append) the section between ``<!-- name:start -->`` and ``<!-- name:end -->``."""
     path = DOCS / document
     text = path.read_text(encoding="utf-8") if path.exists() else f"# {title}\n\n"
     block = f"<!-- {name}:start -->\n{markdown.strip()}\n<!-- {name}:end -->"
     pattern = re.compile(rf"<!-- {re.escape(name)}:start -->.*?<!-- {re.escape(name)}:end -->", re.S)
-    text = (
-        pattern.sub(lambda _: block, text) if pattern.search(text) else text.rstrip() + "\n\n" + block + "\n"
-    )
+    text = pattern.sub(lambda _: block, text) if pattern.search(text) else text.rstrip() + "\n\n" + block + "\n"
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(text, encoding="utf-8")
     return path

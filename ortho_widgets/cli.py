@@ -24,15 +24,11 @@ def _parser() -> argparse.ArgumentParser:
     source = rec.add_mutually_exclusive_group(required=True)
     source.add_argument("document", nargs="?", help="the document (.json, format ortho-widgets v1)")
     source.add_argument("--sample", action="store_true", help="use the bundled sample character")
-    rec.add_argument(
-        "-o", "--output", required=True, help="mesh file to write; the format follows the extension"
-    )
+    rec.add_argument("-o", "--output", required=True, help="mesh file to write; the format follows the extension")
     rec.add_argument("--samples", type=int, default=None, help="cross-sections along each skeleton")
     rec.add_argument("--ring", type=int, default=None, help="vertices per cross-section")
     rec.add_argument("--no-refine", action="store_true", help="base mesh only (skip the local refinement)")
-    rec.add_argument(
-        "--allow-outside", action="store_true", help="allow image paths outside the document's folder"
-    )
+    rec.add_argument("--allow-outside", action="store_true", help="allow image paths outside the document's folder")
 
     val = commands.add_parser(
         "validate",
@@ -65,9 +61,9 @@ def main(argv=None) -> int:
     """Run the command line; returns the exit status."""
     args = _parser().parse_args(argv)
     try:
-        return {"reconstruct": _reconstruct, "validate": _validate, "edges": _edges, "studio": _studio}[
-            args.command
-        ](args)
+        return {"reconstruct": _reconstruct, "validate": _validate, "edges": _edges, "studio": _studio}[args.command](
+            args
+        )
     except (OSError, ValueError) as error:
         sys.stderr.write(f"ortho-widgets {args.command}: {error}\n")
         return 2

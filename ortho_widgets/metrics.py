@@ -28,9 +28,7 @@ def _mesh_list(meshes, what: str) -> list[trimesh.Trimesh]:
     items = list(meshes) if isinstance(meshes, Sequence) and not isinstance(meshes, str) else [meshes]
     for item in items:
         if not hasattr(item, "vertices") or not hasattr(item, "faces"):
-            raise TypeError(
-                f"{what} must be a trimesh.Trimesh or a sequence of them, got {type(item).__name__}"
-            )
+            raise TypeError(f"{what} must be a trimesh.Trimesh or a sequence of them, got {type(item).__name__}")
     items = [item for item in items if len(item.faces) > 0]
     if not items:
         raise ValueError(f"{what} has no faces")
@@ -107,8 +105,7 @@ def volume_iou(
                 raise RuntimeError("method='boolean' needs the manifold3d package (pip install manifold3d)")
             which = "mesh_a" if parts_a is None else "mesh_b"
             raise ValueError(
-                f"method='boolean' needs closed volumes, but a component of {which} is not one; "
-                "use method='voxel'"
+                f"method='boolean' needs closed volumes, but a component of {which} is not one; use method='voxel'"
             )
     bounds = np.vstack((_bounds(a), _bounds(b)))
     low, high = bounds.min(axis=0), bounds.max(axis=0)

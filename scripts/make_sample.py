@@ -57,9 +57,7 @@ def rounded_tube(keys, width: float, depth: float, samples: int = 96, ring: int 
     x_like = np.abs(across[:, 0:1]) >= np.abs(other[:, 0:1])
     a = np.where(x_like, width, depth) * profile[:, None]
     b = np.where(x_like, depth, width) * profile[:, None]
-    offsets = (a * np.cos(angle))[..., None] * across[:, None] + (b * np.sin(angle))[..., None] * other[
-        :, None
-    ]
+    offsets = (a * np.cos(angle))[..., None] * across[:, None] + (b * np.sin(angle))[..., None] * other[:, None]
     vertices = (centres[:, None] + offsets).reshape(-1, 3)
     faces = []
     for i in range(samples - 1):

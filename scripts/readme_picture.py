@@ -1,6 +1,6 @@
 """Make docs/images/sample.png, the README's picture: the sample's two drawings and its reconstruction.
 
-    python scripts/readme_picture.py
+python scripts/readme_picture.py
 """
 
 from pathlib import Path

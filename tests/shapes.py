@@ -80,19 +80,13 @@ def document_for(mesh: trimesh.Trimesh, skeleton, size=SIZE):
 
     pair = cameras(size)
     images, masks = draw(mesh, pair, size)
-    doc = Document.from_images(
-        images["front"], images["side"], origin=ORIGIN, pixels_per_unit=PIXELS_PER_UNIT
-    )
+    doc = Document.from_images(images["front"], images["side"], origin=ORIGIN, pixels_per_unit=PIXELS_PER_UNIT)
     skeleton = np.asarray(skeleton, dtype=np.float64)
-    doc.parts.append(
-        Part("part", {"front": pair.front.project(skeleton), "side": pair.side.project(skeleton)})
-    )
+    doc.parts.append(Part("part", {"front": pair.front.project(skeleton), "side": pair.side.project(skeleton)}))
     return doc, masks
 
 
 def arc(radius: float, start: float, stop: float, centre=(0.0, 0.0), n: int = 200) -> np.ndarray:
     """(n, 3) points of a circular arc in the X-Y plane (angles in radians)."""
     angle = np.linspace(start, stop, n)
-    return np.column_stack(
-        (centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle), np.zeros(n))
-    )
+    return np.column_stack((centre[0] + radius * np.cos(angle), centre[1] + radius * np.sin(angle), np.zeros(n)))

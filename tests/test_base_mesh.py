@@ -140,9 +140,7 @@ def test_march_finds_the_centre_of_the_line_it_crosses():
     mask = np.zeros((100, 100), bool)
     mask[:, 60:63] = True  # a 3-pixel line whose centre is at x = 61.5
     field = EdgeField.from_mask(mask)
-    distance = march_to_edges(
-        field, [[10.0, 50.5], [10.0, 20.5], [70.0, 50.5]], [[1, 0], [1, 0], [1, 0]], 200
-    )
+    distance = march_to_edges(field, [[10.0, 50.5], [10.0, 20.5], [70.0, 50.5]], [[1, 0], [1, 0], [1, 0]], 200)
     np.testing.assert_allclose(distance[:2], 51.5, atol=0.5)
     assert np.isnan(distance[2])  # nothing to the right of the line
 
@@ -166,9 +164,7 @@ def test_march_never_jumps_over_a_thin_diagonal_line():
 
 def test_ray_polyline_hits():
     polyline = np.array([[5.0, -5.0], [5.0, 5.0], [10.0, 5.0]])
-    d = ray_polyline_hits(
-        [[0.0, 0.0], [0.0, 0.0], [0.0, 7.0]], [[1.0, 0.0], [-1.0, 0.0], [1.0, 0.0]], polyline
-    )
+    d = ray_polyline_hits([[0.0, 0.0], [0.0, 0.0], [0.0, 7.0]], [[1.0, 0.0], [-1.0, 0.0], [1.0, 0.0]], polyline)
     assert d[0] == pytest.approx(5.0) and np.isnan(d[1]) and np.isnan(d[2])
 
 

@@ -13,10 +13,8 @@ from ortho_widgets.geometry.raster import iou, mesh_silhouette
 SHEET = Path(__file__).parent / "data" / "dust3d-bottle-reference-sheet.png"
 
 # clicked along the bottle's middle in each view, bottom to cap (pixels of each half)
-FRONT = [[196.0, 700.0], [194.5, 600.0], [191.5, 480.0], [187.0, 400.0], [178.5, 330.0], [176.0, 260.0],
-         [175.5, 215.0]]
-SIDE = [[192.0, 700.0], [190.5, 600.0], [187.5, 480.0], [183.0, 400.0], [174.5, 330.0], [172.0, 260.0],
-        [171.5, 215.0]]
+FRONT = [[196.0, 700.0], [194.5, 600.0], [191.5, 480.0], [187.0, 400.0], [178.5, 330.0], [176.0, 260.0], [175.5, 215.0]]
+SIDE = [[192.0, 700.0], [190.5, 600.0], [187.5, 480.0], [183.0, 400.0], [174.5, 330.0], [172.0, 260.0], [171.5, 215.0]]
 
 
 def drawn_region(image: np.ndarray) -> np.ndarray:

@@ -7,9 +7,7 @@ from ortho_widgets.geometry.cameras import Camera, StereoPair
 
 
 def pair(flip=False):
-    return StereoPair(
-        Camera("front", (256.0, 480.0), 220.0), Camera("side", (250.0, 470.0), 200.0, flip=flip)
-    )
+    return StereoPair(Camera("front", (256.0, 480.0), 220.0), Camera("side", (250.0, 470.0), 200.0, flip=flip))
 
 
 def test_paper_special_case_point_is_x1_y1_minus_x2():

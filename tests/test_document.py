@@ -93,9 +93,7 @@ JSON = st.recursive(
     | st.integers(-(10**6), 10**6)
     | st.floats(allow_nan=False, allow_infinity=False)
     | st.text(max_size=8),
-    lambda children: (
-        st.lists(children, max_size=3) | st.dictionaries(st.text(max_size=5), children, max_size=3)
-    ),
+    lambda children: st.lists(children, max_size=3) | st.dictionaries(st.text(max_size=5), children, max_size=3),
     max_leaves=6,
 )
 EXTRAS = st.dictionaries(KEYS, JSON, max_size=2)
@@ -127,8 +125,7 @@ def documents(draw) -> dict:
         key_side = [
             [
                 draw(COORD),
-                side["origin"][1]
-                - (front["origin"][1] - y) / front["pixels_per_unit"] * side["pixels_per_unit"],
+                side["origin"][1] - (front["origin"][1] - y) / front["pixels_per_unit"] * side["pixels_per_unit"],
             ]
             for _, y in key_front
         ]
@@ -410,9 +407,7 @@ def test_a_newer_or_foreign_file_is_refused_without_other_noise():
     data = spec_example()
     data["version"] = 2
     data["views"] = "something new"
-    assert problems_of(data) == [
-        "version: 2 is newer than this ortho-widgets supports (1); upgrade the package"
-    ]
+    assert problems_of(data) == ["version: 2 is newer than this ortho-widgets supports (1); upgrade the package"]
     assert problems_of([1, 2]) == ["document: expected a JSON object, got [1, 2]"]
 
 
@@ -459,9 +454,7 @@ def test_validate_lists_problems_of_a_document_built_in_code(tmp_path):
 
 json_values = st.recursive(
     st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=4),
-    lambda children: (
-        st.lists(children, max_size=3) | st.dictionaries(st.text(max_size=4), children, max_size=3)
-    ),
+    lambda children: st.lists(children, max_size=3) | st.dictionaries(st.text(max_size=4), children, max_size=3),
     max_leaves=8,
 )
 

@@ -33,7 +33,11 @@ def draw_figure(canvas, colors, thickness, line_type=cv2.LINE_AA):
         lambda c: cv2.ellipse(canvas, (256, 200), (120, 150), 0, 0, 360, c, thickness, line_type),
         lambda c: cv2.ellipse(canvas, (150, 400), (60, 40), 30, 0, 360, c, thickness, line_type),
         lambda c: cv2.polylines(
-            canvas, [np.array([[40, 40], [200, 60], [470, 30], [480, 300]], np.int32)], False, c, thickness,
+            canvas,
+            [np.array([[40, 40], [200, 60], [470, 30], [480, 300]], np.int32)],
+            False,
+            c,
+            thickness,
             line_type,
         ),
         lambda c: cv2.polylines(
@@ -277,7 +281,7 @@ def test_bottle_outline_spans_the_bottle_in_each_half(bottle_edges):
     largest = stats[1 + np.argsort(stats[1:, cv2.CC_STAT_AREA])[::-1][:2]]
     lefts = sorted(largest[:, cv2.CC_STAT_LEFT])
     assert lefts[0] < 512 <= lefts[1]  # one in each half
-    for x, y, w, h, _ in largest:
+    for _x, y, w, h, _ in largest:
         assert y <= 215 and y + h >= 700  # from the cap to the bottom
         assert 120 <= w <= 145
 

@@ -134,8 +134,6 @@ def test_silhouette_iou_of_a_shifted_disc():
     d = 0.5
     lens = 2 * np.arccos(d / 2) - d / 2 * np.sqrt(4 - d**2)
     assert silhouette_iou(shifted, camera, target) == pytest.approx(lens / (2 * np.pi - lens), rel=0.02)
-    assert silhouette_iou([ball, shifted], camera, target) == pytest.approx(
-        np.pi / (2 * np.pi - lens), rel=0.02
-    )
+    assert silhouette_iou([ball, shifted], camera, target) == pytest.approx(np.pi / (2 * np.pi - lens), rel=0.02)
     with pytest.raises(ValueError, match="target_mask"):
         silhouette_iou(ball, camera, target[0])

@@ -51,8 +51,9 @@ def fatter():
 
 
 def character(drawings) -> Document:
-    doc = Document.from_images(drawings.front, drawings.side, origin=drawings.origin,
-                               pixels_per_unit=drawings.pixels_per_unit)
+    doc = Document.from_images(
+        drawings.front, drawings.side, origin=drawings.origin, pixels_per_unit=drawings.pixels_per_unit
+    )
     for name, (start, end, _) in PARTS.items():
         ends = np.array([start, end])
         skeleton = np.array([ends[0], ends.mean(axis=0), ends[1]])
@@ -107,8 +108,18 @@ def test_model_refuses_an_invalid_document(doc):
 def test_every_trait_has_a_doc_comment():
     source = inspect.getsource(model_module.Model).splitlines()
     traits = set(Model.class_own_traits())
-    assert {"document", "parts", "mesh", "selection", "tool", "lock", "warnings", "error", "last_update_ms",
-            "revision"} <= traits
+    assert {
+        "document",
+        "parts",
+        "mesh",
+        "selection",
+        "tool",
+        "lock",
+        "warnings",
+        "error",
+        "last_update_ms",
+        "revision",
+    } <= traits
     for name in traits:
         line = next(i for i, text in enumerate(source) if text.strip().startswith(f"{name} = "))
         assert source[line - 1].strip().startswith("#:"), name
@@ -122,8 +133,14 @@ def test_model_imports_no_ipywidgets():
 
 
 def test_from_images_load_save_and_sample(drawings, doc, tmp_path):
-    empty = Model.from_images(drawings.front, drawings.side, origin=drawings.origin,
-                              pixels_per_unit=drawings.pixels_per_unit, flip=True, **FAST)
+    empty = Model.from_images(
+        drawings.front,
+        drawings.side,
+        origin=drawings.origin,
+        pixels_per_unit=drawings.pixels_per_unit,
+        flip=True,
+        **FAST,
+    )
     assert empty.parts == {} and len(empty.mesh.faces) == 0 and empty.document.views["side"].flip
     model = Model(doc, **FAST)
     model.add_stroke("torso", "edge", "front", [[60.0, 70.0], [62.0, 90.0]], width=3.0)
@@ -241,10 +258,17 @@ def test_mirror_part_reflects_the_front_view_across_the_symmetry_plane(model):
     assert model.mirror_part("arm_r") == "arm_l_2"
 
 
-@pytest.mark.parametrize(("name", "expected"), [
-    ("arm_r", "arm_l"), ("Leg.L", "Leg.R"), ("left_arm", "right_arm"), ("RIGHT-ear", "LEFT-ear"),
-    ("torso", "torso_mirror"), ("arm_l", "arm_r_2"),
-])
+@pytest.mark.parametrize(
+    ("name", "expected"),
+    [
+        ("arm_r", "arm_l"),
+        ("Leg.L", "Leg.R"),
+        ("left_arm", "right_arm"),
+        ("RIGHT-ear", "LEFT-ear"),
+        ("torso", "torso_mirror"),
+        ("arm_l", "arm_r_2"),
+    ],
+)
 def test_mirror_names(name, expected):
     assert edits.mirror_name(name, {"arm_r", "torso"}) == expected
 
@@ -357,8 +381,9 @@ def test_selection_and_tool_are_validated(model):
 
 
 # -- the error path -------------------------------------------------------------------------------
-@pytest.mark.parametrize("points", [[[60.0, 60.0]], [[60.0, 60.0], [np.nan, 3.0]], [[60.0, 60.0], [500.0, 3.0]],
-                                    "zigzag", [[1.0, 2.0, 3.0]]])
+@pytest.mark.parametrize(
+    "points", [[[60.0, 60.0]], [[60.0, 60.0], [np.nan, 3.0]], [[60.0, 60.0], [500.0, 3.0]], "zigzag", [[1.0, 2.0, 3.0]]]
+)
 def test_a_bad_stroke_sets_error_and_keeps_everything(model, points):
     document, mesh, parts, revision = model.document, model.mesh, dict(model.parts), model.revision
     counter = Counter(model, ["mesh", "error", "document"])
@@ -480,10 +505,22 @@ def test_last_update_ms_and_undo_labels(model):
 
 # -- undo and redo over random action sequences ------------------------------------------------------
 ACTIONS = st.one_of(
-    st.tuples(st.just("move"), st.integers(0, 9), st.sampled_from(["front", "side"]), st.integers(0, 2),
-              st.floats(-3, 3), st.floats(-3, 3), st.booleans()),
-    st.tuples(st.just("stroke"), st.integers(0, 9), st.sampled_from(STROKE_KINDS), st.sampled_from(["front", "side"]),
-              st.floats(-6, 6)),
+    st.tuples(
+        st.just("move"),
+        st.integers(0, 9),
+        st.sampled_from(["front", "side"]),
+        st.integers(0, 2),
+        st.floats(-3, 3),
+        st.floats(-3, 3),
+        st.booleans(),
+    ),
+    st.tuples(
+        st.just("stroke"),
+        st.integers(0, 9),
+        st.sampled_from(STROKE_KINDS),
+        st.sampled_from(["front", "side"]),
+        st.floats(-6, 6),
+    ),
     st.tuples(st.just("move_stroke"), st.integers(0, 99), st.floats(-2, 2)),
     st.tuples(st.just("remove_stroke"), st.integers(0, 99)),
     st.tuples(st.just("relocate"), st.integers(0, 99)),
@@ -562,9 +599,17 @@ def perform(model, action, drawings, fatter) -> bool:
     return model.undo() if kind == "undo" else model.redo()
 
 
-@settings(max_examples=3, deadline=None, phases=[Phase.explicit, Phase.reuse, Phase.generate],  # shrinking 200
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large,  # actions takes minutes
-                                 HealthCheck.large_base_example, HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=3,
+    deadline=None,
+    phases=[Phase.explicit, Phase.reuse, Phase.generate],  # shrinking 200
+    suppress_health_check=[
+        HealthCheck.too_slow,
+        HealthCheck.data_too_large,  # actions takes minutes
+        HealthCheck.large_base_example,
+        HealthCheck.function_scoped_fixture,
+    ],
+)
 @given(actions=st.lists(ACTIONS, min_size=200, max_size=200))
 def test_undo_and_redo_restore_every_document_exactly(drawings, fatter, actions):
     initial = character(drawings)

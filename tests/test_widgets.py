@@ -6,16 +6,14 @@ from __future__ import annotations
 import asyncio
 import base64
 import io
-import json
+import sys
+from pathlib import Path
 
-import comm
 import cv2
 import ipycanvas
 import numpy as np
 import pytest
 import trimesh
-from comm.base_comm import BaseComm
-from jupyter_client.session import Session
 
 from ortho_widgets.data import sample_document
 from ortho_widgets.document import Document
@@ -26,66 +24,17 @@ from ortho_widgets.widgets.canvas import DOUBLE_CLICK_S, REDRAW_DELAY_S, _silhou
 from ortho_widgets.widgets.shortcuts import ShortcutGuard
 from ortho_widgets.widgets.theme import THEME
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+from wire import install  # noqa: E402  (benchmarks/wire.py: the comm recorder the bytes benchmark uses too)
+
 #: the sample's torso key point 1 in the front view (the sample's 560 x 560 drawing shows at zoom 1)
 TORSO_1 = (280.0, 254.8)
-
-
-class Recorder:
-    """Every comm message the widgets send, with its size on the wire (the kernel's session framing)."""
-
-    def __init__(self) -> None:
-        self.messages = []  # (comm_id, msg_type, data, buffers)
-        self._session = Session(key=b"a-signing-key-as-long-as-a-real-one")
-
-    def publish(self, comm_id, msg_type, data, metadata, buffers) -> None:
-        self.messages.append((comm_id, msg_type, data or {}, [bytes(b) for b in (buffers or [])]))
-
-    def clear(self) -> None:
-        self.messages.clear()
-
-    def wire_bytes(self, messages=None) -> int:
-        """Bytes of the messages as the kernel sends them: signed JSON frames plus the binary buffers."""
-        total = 0
-        for comm_id, msg_type, data, buffers in self.messages if messages is None else messages:
-            msg = self._session.msg(msg_type, content={"comm_id": comm_id, "data": data})
-            frames = self._session.serialize(msg)
-            total += sum(len(f) for f in frames[1:]) + sum(len(b) for b in buffers)  # frames[0] is the delimiter
-        return total
-
-    def to(self, widget) -> list:
-        """The messages sent to one widget's model."""
-        return [m for m in self.messages if m[0] == widget.model_id]
-
-    def canvas_commands(self) -> list:
-        """The ipycanvas draw commands sent, decoded: [(command name, args), ...] in order."""
-        names = ipycanvas.canvas._CMD_LIST
-        found = []
-        manager = ipycanvas.canvas._CANVAS_MANAGER.model_id
-        for comm_id, _, _, buffers in self.messages:
-            if comm_id != manager or not buffers:
-                continue
-            commands = json.loads(buffers[0].decode("utf-8"))
-            if commands and isinstance(commands[0], int):
-                commands = [commands]
-            found += [(names[c[0]], c[1] if len(c) > 1 else []) for c in commands]
-        return found
 
 
 @pytest.fixture
 def wire(monkeypatch):
     """Record what every widget made in the test sends (and what the shared ipycanvas manager sends)."""
-    recorder = Recorder()
-
-    class RecordingComm(BaseComm):
-        def publish_msg(self, msg_type, data=None, metadata=None, buffers=None, **keys):
-            recorder.publish(self.comm_id, msg_type, data, metadata, buffers)
-
-    monkeypatch.setattr(comm, "create_comm", lambda *args, **kwargs: RecordingComm(*args, **kwargs))
-    manager = ipycanvas.canvas._CANVAS_MANAGER
-    monkeypatch.setattr(manager.comm, "publish_msg",
-                        lambda msg_type, data=None, metadata=None, buffers=None, **keys:
-                        recorder.publish(manager.comm.comm_id, msg_type, data, metadata, buffers))
-    return recorder
+    return install(monkeypatch)
 
 
 @pytest.fixture(scope="module")
@@ -320,8 +269,10 @@ def test_relocate_and_mirror_from_keys_and_actions(pair, model):
 # -- what is drawn ----------------------------------------------------------------------------------------------
 def test_strokes_are_coloured_by_kind(pair, model):
     front, _ = pair
-    ids = {kind: model.add_stroke("torso", kind, "front", [(230, 200), (228, 260), (231, 320)])
-           for kind in ("addition", "erosion", "edge", "background")}
+    ids = {
+        kind: model.add_stroke("torso", kind, "front", [(230, 200), (228, 260), (231, 320)])
+        for kind in ("addition", "erosion", "edge", "background")
+    }
     for kind, stroke_id in ids.items():
         assert shapes(front, "annotations", f"{kind}:{stroke_id}")[0].colour == THEME.kinds[kind]
     assert shapes(front, "annotations", "alignment:torso")[0].colour == THEME.kinds["alignment"] == "#1f6feb"
@@ -498,10 +449,15 @@ def test_a_redraw_sends_every_layer_and_client_ready_replays_it(wire, model):
 
 def test_messages_through_the_multicanvas_comm_reach_the_handler(pair, model):
     front, _ = pair
-    message = {"content": {"data": {"method": "custom", "content": {"event": "key_down", "key": "b",
-                                                                       "shift_key": False, "ctrl_key": False,
-                                                                       "meta_key": False}}},
-               "buffers": []}
+    message = {
+        "content": {
+            "data": {
+                "method": "custom",
+                "content": {"event": "key_down", "key": "b", "shift_key": False, "ctrl_key": False, "meta_key": False},
+            }
+        },
+        "buffers": [],
+    }
     front.canvas._handle_msg(message)
     assert model.tool == "addition"
 
@@ -555,8 +511,7 @@ def test_the_preview_sends_positions_only_for_the_touched_part(wire, doc):
     assert update[2]["method"] == "update" and list(update[2]["state"]) == ["array"]
     assert wire.to(torso.attributes["index"]) == [] and wire.to(torso.attributes["normal"]) == []
     (normals,) = wire.to(torso)
-    assert normals[2]["content"] == {"type": "exec_three_obj_method", "method_name": "computeVertexNormals",
-                                     "args": []}
+    assert normals[2]["content"] == {"type": "exec_three_obj_method", "method_name": "computeVertexNormals", "args": []}
     assert preview.meshes["torso"].geometry is torso  # same topology: the geometry is reused
     # the kernel-side normals follow silently, so a reloaded page gets the right ones
     np.testing.assert_allclose(np.linalg.norm(torso.attributes["normal"].array, axis=1), 1.0, atol=1e-5)
@@ -623,8 +578,12 @@ def test_view_modes_show_and_hide_views(studio):
         key(studio.front, "1234"["V1 V2 V3D all".split().index(mode)])
         assert studio.state.view_mode == mode == studio.toolbar.view_mode.value
         shown[mode] = [w.layout.display != "none" for w in (studio.front, studio.side, studio.preview)]
-    assert shown == {"V1": [True, False, False], "V2": [False, True, False], "V3D": [False, False, True],
-                     "all": [True, True, True]}
+    assert shown == {
+        "V1": [True, False, False],
+        "V2": [False, True, False],
+        "V3D": [False, False, True],
+        "all": [True, True, True],
+    }
 
 
 def test_the_toolbar_mirrors_the_model_and_its_buttons_act(studio, model):
@@ -681,8 +640,19 @@ def test_an_uploaded_drawing_replaces_a_view(studio, model):
     image = np.full((300, 200, 3), 255, np.uint8)
     cv2.circle(image, (100, 150), 60, (0, 0, 0), 3)
     ok, png = cv2.imencode(".png", image)
-    studio.uploads["side"].set_state({"value": [{"name": "side.png", "type": "image/png", "size": len(png),
-                                                 "content": memoryview(png.tobytes()), "last_modified": 0}]})
+    studio.uploads["side"].set_state(
+        {
+            "value": [
+                {
+                    "name": "side.png",
+                    "type": "image/png",
+                    "size": len(png),
+                    "content": memoryview(png.tobytes()),
+                    "last_modified": 0,
+                }
+            ]
+        }
+    )
     assert model.document.views["side"].shape == (300, 200)
     assert bytes(studio.side.scene("drawing")[0].image.value).startswith(b"\x89PNG")
 

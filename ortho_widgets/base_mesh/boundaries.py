@@ -142,14 +142,10 @@ def _filled_runs(field: EdgeField, origins, directions, start, reach) -> np.ndar
     active = np.flatnonzero(filled)
     while active.size:  # 64 pixels of every unfinished ray per pass
         along = run_end[active, None] + steps[None, :]
-        inked, inside = _lookup(
-            field.mask, origins[active, None] + along[..., None] * directions[active, None]
-        )
+        inked, inside = _lookup(field.mask, origins[active, None] + along[..., None] * directions[active, None])
         left = ~(inked & inside & (along <= reach[active, None]))
         ended = left.any(axis=1)
-        run_end[active] = np.where(
-            ended, along[np.arange(len(active)), np.argmax(left, axis=1)], along[:, -1]
-        )
+        run_end[active] = np.where(ended, along[np.arange(len(active)), np.argmax(left, axis=1)], along[:, -1])
         active = active[~ended]
     return np.where(filled, run_end, np.nan)
 

@@ -109,13 +109,9 @@ def sample_skeletons(
         if len(distinct) < 2:
             half = 10.0 / cameras.front.pixels_per_unit
             distinct = points[:1] + np.array([[0.0, -half, 0.0], [0.0, half, 0.0]])
-            warnings.append(
-                f"part {part.name!r}: its key points coincide; built around a short vertical skeleton"
-            )
+            warnings.append(f"part {part.name!r}: its key points coincide; built around a short vertical skeleton")
         elif len(distinct) < len(points):
-            warnings.append(
-                f"part {part.name!r}: {len(points) - len(distinct)} coincident key point(s) ignored"
-            )
+            warnings.append(f"part {part.name!r}: {len(points) - len(distinct)} coincident key point(s) ignored")
         curve = SkeletonCurve(distinct)
         p, tangent = curve.evaluate(t)
         names.append(part.name)

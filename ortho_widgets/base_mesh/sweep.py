@@ -24,9 +24,7 @@ def tube_faces(samples: int, ring: int) -> np.ndarray:
     b = i * ring + (k + 1) % ring
     c = a + ring
     d = b + ring
-    side = np.concatenate(
-        (np.stack((a, b, c), axis=-1).reshape(-1, 3), np.stack((b, d, c), axis=-1).reshape(-1, 3))
-    )
+    side = np.concatenate((np.stack((a, b, c), axis=-1).reshape(-1, 3), np.stack((b, d, c), axis=-1).reshape(-1, 3)))
     k = np.arange(ring)
     first_centre, last_centre = samples * ring, samples * ring + 1
     first = np.column_stack((np.full(ring, first_centre), (k + 1) % ring, k))

@@ -93,15 +93,11 @@ def extra_problems(
     for key, value in extra.items():
         if key == nested:
             if not isinstance(value, dict) or any(k in nested_known for k in value):
-                problems.append(
-                    f"{prefix}{key}: extra[{key!r}] must be a dict of unknown entries, got {show(value)}"
-                )
+                problems.append(f"{prefix}{key}: extra[{key!r}] must be a dict of unknown entries, got {show(value)}")
             elif strict:
                 problems += [f"{prefix}{key}.{k}: unknown key (strict=True)" for k in value]
         elif key in known:
-            problems.append(
-                f"{prefix}{key}: is a known key, set the attribute instead of putting it in extra"
-            )
+            problems.append(f"{prefix}{key}: is a known key, set the attribute instead of putting it in extra")
         elif strict:
             problems.append(f"{prefix}{key}: unknown key (strict=True)")
     return problems

@@ -52,9 +52,7 @@ class Stroke:
             choice_problem(self.view, VIEWS, f"{path}.view"),
             points_problem(self.points, f"{path}.points", minimum=2),
         ]
-        return [p for p in found if p is not None] + extra_problems(
-            self.extra, STROKE_KEYS, path, strict=strict
-        )
+        return [p for p in found if p is not None] + extra_problems(self.extra, STROKE_KEYS, path, strict=strict)
 
     def to_json(self) -> dict:
         """The stroke object of the file."""
@@ -63,9 +61,7 @@ class Stroke:
     def __eq__(self, other) -> bool:
         if type(other) is not type(self):
             return NotImplemented
-        return (
-            self.view == other.view and _same_points(self.points, other.points) and self.extra == other.extra
-        )
+        return self.view == other.view and _same_points(self.points, other.points) and self.extra == other.extra
 
     __hash__ = None
 
@@ -106,9 +102,7 @@ class Mark:
             points_problem(self.points, f"{path}.points", minimum=2),
             positive_problem(self.width, f"{path}.width"),
         ]
-        return [p for p in found if p is not None] + extra_problems(
-            self.extra, MARK_KEYS, path, strict=strict
-        )
+        return [p for p in found if p is not None] + extra_problems(self.extra, MARK_KEYS, path, strict=strict)
 
     def to_json(self) -> dict:
         """The mark object of the file (``width`` left out when the file had none and it is the default)."""
@@ -256,6 +250,4 @@ def _same_alignment(a, b) -> bool:
 
 
 def _shape(points) -> str:
-    return (
-        f"<{points.shape[0]} points>" if isinstance(points, np.ndarray) and points.ndim == 2 else repr(points)
-    )
+    return f"<{points.shape[0]} points>" if isinstance(points, np.ndarray) and points.ndim == 2 else repr(points)

@@ -62,9 +62,7 @@ class Document:
 
     # -- construction ---------------------------------------------------------------------------------
     @classmethod
-    def load(
-        cls, path, *, allow_outside: bool = False, strict: bool = False, check_images: bool = True
-    ) -> Document:
+    def load(cls, path, *, allow_outside: bool = False, strict: bool = False, check_images: bool = True) -> Document:
         """Read a document file.
 
         Parameters
@@ -183,9 +181,7 @@ class Document:
     @property
     def cameras(self) -> StereoPair:
         """The front and side cameras of the views (:mod:`ortho_widgets.geometry.cameras`)."""
-        return StereoPair(
-            Camera.from_spec("front", self.views["front"]), Camera.from_spec("side", self.views["side"])
-        )
+        return StereoPair(Camera.from_spec("front", self.views["front"]), Camera.from_spec("side", self.views["side"]))
 
     def key_points(self, name: str) -> np.ndarray:
         """(n, 3) world key points of part ``name``: X from front, Z from side, Y the mean of both (spec)."""
@@ -198,9 +194,7 @@ class Document:
         return copy.deepcopy(self)
 
     # -- checks ---------------------------------------------------------------------------------------
-    def validate(
-        self, *, allow_outside: bool = False, strict: bool = False, check_images: bool = False
-    ) -> list[str]:
+    def validate(self, *, allow_outside: bool = False, strict: bool = False, check_images: bool = False) -> list[str]:
         """Every problem of the document, each ``"field.path: problem"``; empty when it is valid.
 
         Options as :meth:`load`. Checks the spec's rules: views, parts, unique names, key point counts,
@@ -330,9 +324,7 @@ def _parse_document(data, base_dir, problems: list[str]) -> Document | None:
     fmt, version = data.get("format"), data.get("version")
     if fmt != FORMAT:
         problems.append(
-            "format: missing"
-            if "format" not in data
-            else f"format: expected {json.dumps(FORMAT)}, got {show(fmt)}"
+            "format: missing" if "format" not in data else f"format: expected {json.dumps(FORMAT)}, got {show(fmt)}"
         )
     if "version" not in data:
         problems.append("version: missing")
@@ -342,8 +334,7 @@ def _parse_document(data, base_dir, problems: list[str]) -> Document | None:
         problems.append(f"version: expected an integer, got {show(version)}")
     elif version > VERSION:
         problems.append(
-            f"version: {show(version)} is newer than this ortho-widgets supports ({VERSION}); "
-            "upgrade the package"
+            f"version: {show(version)} is newer than this ortho-widgets supports ({VERSION}); upgrade the package"
         )
     elif version < 1:
         problems.append(f"version: {show(version)} is not a version of the format (versions start at 1)")
@@ -402,9 +393,7 @@ def _parse_part(raw: dict, path: str, problems: list[str]) -> Part:
 
 
 def _parse_stroke(raw: dict, path: str, problems: list[str]) -> Stroke:
-    return Stroke(
-        raw.get("view"), raw.get("points"), {k: copy_json(v) for k, v in raw.items() if k not in STROKE_KEYS}
-    )
+    return Stroke(raw.get("view"), raw.get("points"), {k: copy_json(v) for k, v in raw.items() if k not in STROKE_KEYS})
 
 
 def _parse_mark(raw: dict, path: str, problems: list[str]) -> Mark:
@@ -477,10 +466,7 @@ def _format_json(value, depth: int = 0) -> str:
     """JSON text with objects and lists of objects one item a line, and number arrays on one line."""
     pad, inner = "  " * depth, "  " * (depth + 1)
     if isinstance(value, dict) and value:
-        items = (
-            f"{inner}{json.dumps(k, ensure_ascii=False)}: {_format_json(v, depth + 1)}"
-            for k, v in value.items()
-        )
+        items = (f"{inner}{json.dumps(k, ensure_ascii=False)}: {_format_json(v, depth + 1)}" for k, v in value.items())
         return "{\n" + ",\n".join(items) + "\n" + pad + "}"
     if isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
         return "[\n" + ",\n".join(inner + _format_json(v, depth + 1) for v in value) + "\n" + pad + "]"

@@ -57,9 +57,7 @@ def reference_bytes(image: str, base_dir: Path | None, what: str) -> bytes:
     if is_data_uri(image):
         match = DATA_URI.match(image)
         if not match:
-            raise DocumentError(
-                f"{what}: a data: URI must start 'data:image/<type>;base64,', got {image[:40]!r}"
-            )
+            raise DocumentError(f"{what}: a data: URI must start 'data:image/<type>;base64,', got {image[:40]!r}")
         try:
             return base64.b64decode(image[match.end() :], validate=True)
         except (binascii.Error, ValueError) as error:
@@ -95,9 +93,7 @@ def to_rgb(array, what: str, *, bgr: bool = False) -> np.ndarray:
     if image.ndim == 3 and image.shape[2] == 1:
         image = image[:, :, 0]
     if not (image.ndim == 2 or (image.ndim == 3 and image.shape[2] in (3, 4))) or 0 in image.shape[:2]:
-        raise DocumentError(
-            f"{what}: expected an (H, W), (H, W, 3) or (H, W, 4) image, got shape {image.shape}"
-        )
+        raise DocumentError(f"{what}: expected an (H, W), (H, W, 3) or (H, W, 4) image, got shape {image.shape}")
     if image.dtype != np.uint8 or image.shape[-1] == 4:
         image = _to_float255(image, what)
         if image.shape[-1] == 4:
@@ -122,9 +118,7 @@ def _to_float255(image: np.ndarray, what: str) -> np.ndarray:
         if not np.isfinite(image).all() or image.min() < 0.0 or image.max() > 1.0:
             raise DocumentError(f"{what}: a float image must hold values in [0, 1]")
         return image * 255.0
-    raise DocumentError(
-        f"{what}: unsupported image dtype {image.dtype}; use uint8, uint16, bool or float in [0, 1]"
-    )
+    raise DocumentError(f"{what}: unsupported image dtype {image.dtype}; use uint8, uint16, bool or float in [0, 1]")
 
 
 def png_data_uri(rgb: np.ndarray) -> str:

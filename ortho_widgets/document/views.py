@@ -43,9 +43,7 @@ class ViewSpec:
     _pixels: np.ndarray | None = field(default=None, init=False)
     _png_uri: str | None = field(default=None, init=False)
     _name: str = field(default="view", init=False)  # "views.front" once a Document holds it
-    _absent: frozenset | None = field(
-        default=None, init=False
-    )  # optional keys the file lacked; None: built in code
+    _absent: frozenset | None = field(default=None, init=False)  # optional keys the file lacked; None: built in code
 
     def __post_init__(self) -> None:
         origin = self.origin
@@ -86,9 +84,7 @@ class ViewSpec:
         if self._pixels is None:
             what = f"{self._name}.image"
             if not isinstance(self.image, str):
-                raise DocumentError(
-                    f"{what}: no image (expected a path or a data: URI, got {show(self.image)})"
-                )
+                raise DocumentError(f"{what}: no image (expected a path or a data: URI, got {show(self.image)})")
             self._pixels = images.decode(images.reference_bytes(self.image, self.base_dir, what), what)
         return self._pixels
 
@@ -131,12 +127,7 @@ class ViewSpec:
     def problems(self, path: str, *, allow_outside: bool, strict: bool, check_images: bool) -> list[str]:
         """The problems of ``image`` and ``extra``, each naming ``path.field``."""
         found = [images.reference_problem(self.image, f"{path}.image", allow_outside=allow_outside)]
-        if (
-            check_images
-            and found[0] is None
-            and isinstance(self.image, str)
-            and not images.is_data_uri(self.image)
-        ):
+        if check_images and found[0] is None and isinstance(self.image, str) and not images.is_data_uri(self.image):
             file = images.resolve(self.image, self.base_dir)
             if not file.is_file():
                 found.append(f"{path}.image: file not found: {self.image!r} (looked in {file.parent})")

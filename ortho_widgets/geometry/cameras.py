@@ -40,9 +40,7 @@ class Camera:
         if self.name not in VIEW_NAMES:
             raise ValueError(f"camera name must be 'front' or 'side', got {self.name!r}")
         if not np.isfinite(self.pixels_per_unit) or self.pixels_per_unit <= 0:
-            raise ValueError(
-                f"{self.name}.pixels_per_unit must be a positive number, got {self.pixels_per_unit}"
-            )
+            raise ValueError(f"{self.name}.pixels_per_unit must be a positive number, got {self.pixels_per_unit}")
 
     @classmethod
     def from_spec(cls, name: str, spec) -> Camera:

@@ -115,9 +115,7 @@ def triangle_fragments(points, triangles, shape, *, budget: int = 1 << 22):
     e0 = sign * (direction[..., 1] * base[..., 0] - direction[..., 0] * base[..., 1])
     keep_on_edge = (ey < 0) | ((ey == 0) & (ex > 0))
     inverse_area = np.divide(1.0, np.abs(area2), out=np.zeros_like(area2), where=valid)
-    coefficients = [
-        (ex[:, k].copy(), ey[:, k].copy(), e0[:, k].copy(), keep_on_edge[:, k].copy()) for k in range(3)
-    ]
+    coefficients = [(ex[:, k].copy(), ey[:, k].copy(), e0[:, k].copy(), keep_on_edge[:, k].copy()) for k in range(3)]
 
     candidates = np.flatnonzero(count)
     cumulative = np.cumsum(count[candidates])
@@ -139,7 +137,5 @@ def triangle_fragments(points, triangles, shape, *, budget: int = 1 << 22):
             inside &= (e > 0) | ((e == 0) & on_edge[face])
         face, col, row = face[inside], col[inside], row[inside]
         px, py = col + 0.5, row + 0.5
-        weights = np.column_stack(
-            [cx[face] * px + cy[face] * py + c0[face] for cx, cy, c0, _ in coefficients]
-        )
+        weights = np.column_stack([cx[face] * px + cy[face] * py + c0[face] for cx, cy, c0, _ in coefficients])
         yield face, row * width + col, weights * inverse_area[face, None]

@@ -233,8 +233,18 @@ def mirror_part(part, name: str, origin_x: float):
 
 
 # -- names ----------------------------------------------------------------------------------------
-_SIDES = {"l": "r", "r": "l", "L": "R", "R": "L", "left": "right", "right": "left", "Left": "Right",
-          "Right": "Left", "LEFT": "RIGHT", "RIGHT": "LEFT"}
+_SIDES = {
+    "l": "r",
+    "r": "l",
+    "L": "R",
+    "R": "L",
+    "left": "right",
+    "right": "left",
+    "Left": "Right",
+    "Right": "Left",
+    "LEFT": "RIGHT",
+    "RIGHT": "LEFT",
+}
 _TOKENS = re.compile(r"[^_.\- ]+|[_.\- ]+")
 
 

@@ -137,8 +137,15 @@ class Model(HasTraits):
     #: (bool) there is a change to redo
     can_redo = Bool(False, read_only=True)
 
-    def __init__(self, doc, *, samples: int = Resolution.samples, ring: int = Resolution.ring,
-                 refine: bool = True, follow_overlaps: bool = True) -> None:
+    def __init__(
+        self,
+        doc,
+        *,
+        samples: int = Resolution.samples,
+        ring: int = Resolution.ring,
+        refine: bool = True,
+        follow_overlaps: bool = True,
+    ) -> None:
         if not isinstance(doc, Document):
             raise TypeError(f"doc must be an ortho_widgets.document.Document, got {type(doc).__name__}")
         problems = doc.validate(allow_outside=True)
@@ -166,8 +173,7 @@ class Model(HasTraits):
 
     # -- construction -------------------------------------------------------------------------------
     @classmethod
-    def from_images(cls, front, side, *, origin=None, pixels_per_unit=None, flip: bool = False,
-                    **options) -> Model:
+    def from_images(cls, front, side, *, origin=None, pixels_per_unit=None, flip: bool = False, **options) -> Model:
         """A model with no parts, from two drawings (arrays or image paths).
 
         ``origin`` and ``pixels_per_unit`` as :meth:`Document.from_images` (one value for both views or a
@@ -207,8 +213,16 @@ class Model(HasTraits):
             for key in ("additions", "erosions", "marks"):
                 for stroke in getattr(item, key):
                     kind = stroke.kind if key == "marks" else key[:-1]
-                    found.append(StrokeRef(self._id_of(stroke, kind), item.name, kind, stroke.view,
-                                           stroke.points, stroke.width if key == "marks" else None))
+                    found.append(
+                        StrokeRef(
+                            self._id_of(stroke, kind),
+                            item.name,
+                            kind,
+                            stroke.view,
+                            stroke.points,
+                            stroke.width if key == "marks" else None,
+                        )
+                    )
         return found
 
     def stroke(self, stroke_id: str) -> StrokeRef:
@@ -243,12 +257,16 @@ class Model(HasTraits):
             self._check_new_name(name, doc)
             if front is None and side is None:
                 raise Rejected("give the key points of the front view, the side view or both")
-            given = {view: None if points is None else self._points(doc, view, points, view, minimum=2)
-                     for view, points in (("front", front), ("side", side))}
+            given = {
+                view: None if points is None else self._points(doc, view, points, view, minimum=2)
+                for view, points in (("front", front), ("side", side))
+            }
             if given["front"] is not None and given["side"] is not None:
                 if len(given["front"]) != len(given["side"]):
-                    raise Rejected(f"side: {len(given['side'])} key points, front has {len(given['front'])}; "
-                                   "they correspond by index")
+                    raise Rejected(
+                        f"side: {len(given['side'])} key points, front has {len(given['front'])}; "
+                        "they correspond by index"
+                    )
             else:
                 view = "front" if given["front"] is not None else "side"
                 given[edits.other(view)] = self._generated(doc, view, given[view])
@@ -302,9 +320,8 @@ class Model(HasTraits):
                 moved[i, 1] = target[1]
                 other = edits.other(view)
                 follow = np.array(part.alignment[other])
-                follow[i, 1] = doc.cameras.epipolar_row(view, moved[i:i + 1])[0]
-                alignment[other] = self._points(doc, other, follow, f"the {other} key point on the new row",
-                                                minimum=2)
+                follow[i, 1] = doc.cameras.epipolar_row(view, moved[i : i + 1])[0]
+                alignment[other] = self._points(doc, other, follow, f"the {other} key point on the new row", minimum=2)
             alignment[view] = edits.frozen(moved)
             return edits.replace_part(doc, name, edits.part_with(part, alignment=alignment))
 
@@ -398,8 +415,9 @@ class Model(HasTraits):
             i = _index(index, len(stroke.points), "index")
             moved = np.array(stroke.points)
             moved[i] = self._points(doc, stroke.view, [xy], "xy", minimum=1)[0]
-            return self._with_stroke(doc, part, key, position, stroke_id,
-                                     edits.stroke_with(stroke, stroke.view, edits.frozen(moved)))
+            return self._with_stroke(
+                doc, part, key, position, stroke_id, edits.stroke_with(stroke, stroke.view, edits.frozen(moved))
+            )
 
         return self._apply(f"move a point of stroke {stroke_id}", build)
 
@@ -598,8 +616,9 @@ class Model(HasTraits):
         except Exception as failure:  # noqa: BLE001 - any failure keeps the last good meshes
             if self.document is not base:
                 self._publish_document(base, False)
-            self._reject(f"{label}: the reconstruction failed, the change was not applied "
-                         f"({type(failure).__name__}: {failure})")
+            self._reject(
+                f"{label}: the reconstruction failed, the change was not applied ({type(failure).__name__}: {failure})"
+            )
             return False
         commit(base)
         self._settled = new
@@ -623,8 +642,7 @@ class Model(HasTraits):
         result = reconstruct(doc, parts=ordered, context=others, **self._options)
         return result.parts, result.geometry, [(ordered, message) for message in result.warnings], result.timings
 
-    def _publish(self, doc, parts, geometry, warnings, timings, start, *, run=None, select=False,
-                 count=True) -> None:
+    def _publish(self, doc, parts, geometry, warnings, timings, start, *, run=None, select=False, count=True) -> None:
         """Set every trait of a settled change, then notify (each trait once)."""
         names = doc.part_names
         run = set(names) if run is None else run
@@ -785,8 +803,10 @@ class Model(HasTraits):
         outside = np.flatnonzero((array[:, 0] < 0) | (array[:, 0] > width) | (array[:, 1] < 0) | (array[:, 1] > height))
         if outside.size:
             x, y = array[outside[0]]
-            raise Rejected(f"{what}: point {outside[0]} ({x:.1f}, {y:.1f}) lies outside the {view} image "
-                           f"({width} x {height} pixels)")
+            raise Rejected(
+                f"{what}: point {outside[0]} ({x:.1f}, {y:.1f}) lies outside the {view} image "
+                f"({width} x {height} pixels)"
+            )
         array.setflags(write=False)
         return array
 
@@ -796,8 +816,9 @@ class Model(HasTraits):
         spec = doc.views[other]
         rows = doc.cameras.epipolar_row(view, points)
         columns = edits.guess_columns(edge_field(spec.pixels), spec.origin[0], rows)
-        return self._points(doc, other, np.column_stack((columns, rows)), f"the generated {other} key points",
-                            minimum=2)
+        return self._points(
+            doc, other, np.column_stack((columns, rows)), f"the generated {other} key points", minimum=2
+        )
 
     @staticmethod
     def _check_view(view) -> None:
@@ -829,8 +850,8 @@ def _index(index, count: int, what: str) -> int:
 def _reindex(problem: str, index: dict) -> str:
     """A problem of the touched-parts document with its ``parts[j]`` path given the real index."""
     if problem.startswith("parts["):
-        j = int(problem[6:problem.index("]")])
-        return f"parts[{index[j]}]{problem[problem.index(']') + 1:]}"
+        j = int(problem[6 : problem.index("]")])
+        return f"parts[{index[j]}]{problem[problem.index(']') + 1 :]}"
     return problem
 
 

@@ -76,9 +76,7 @@ class Drawings:
         for name in VIEW_NAMES:
             camera = self.cameras[name]
             view = {
-                "image": str(image_paths[name])
-                if image_paths is not None
-                else _png_data_uri(self.image(name)),
+                "image": str(image_paths[name]) if image_paths is not None else _png_data_uri(self.image(name)),
                 "origin": [float(camera.origin[0]), float(camera.origin[1])],
                 "pixels_per_unit": float(camera.pixels_per_unit),
             }

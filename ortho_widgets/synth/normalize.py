@@ -40,9 +40,7 @@ def normalize_mesh(mesh: trimesh.Trimesh, *, front_axis: str = "Z", height: floa
     result.remove_unreferenced_vertices()
     if len(result.faces) == 0:
         raise ValueError("mesh has no faces")
-    result.apply_transform(
-        trimesh.transformations.rotation_matrix(np.radians(_FACING[front_axis]), [0, 1, 0])
-    )
+    result.apply_transform(trimesh.transformations.rotation_matrix(np.radians(_FACING[front_axis]), [0, 1, 0]))
     low, high = result.bounds
     if high[1] - low[1] <= 0:
         raise ValueError("mesh has no extent along Y: is it Y up?")

@@ -43,9 +43,7 @@ def smooth_noise(shape, scale: float, rng: np.random.Generator) -> np.ndarray:
     Gaussian noise on a coarse grid, upsampled with bicubic interpolation.
     """
     height, width = int(shape[0]), int(shape[1])
-    coarse = rng.standard_normal(
-        (max(2, int(np.ceil(height / scale)) + 2), max(2, int(np.ceil(width / scale)) + 2))
-    )
+    coarse = rng.standard_normal((max(2, int(np.ceil(height / scale)) + 2), max(2, int(np.ceil(width / scale)) + 2)))
     field = cv2.resize(coarse.astype(np.float32), (width, height), interpolation=cv2.INTER_CUBIC)
     std = field.std()
     return (field - field.mean()) / (std if std > 0 else 1.0)
@@ -71,9 +69,7 @@ def _wobbled(coverage: np.ndarray, style: PencilStyle, rng: np.random.Generator)
     y, x = np.mgrid[0:height, 0:width].astype(np.float32)
     dx = style.wobble * smooth_noise(coverage.shape, style.wobble_scale, rng)
     dy = style.wobble * smooth_noise(coverage.shape, style.wobble_scale, rng)
-    moved = cv2.remap(
-        coverage, x + dx, y + dy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0
-    )
+    moved = cv2.remap(coverage, x + dx, y + dy, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
     pressure = 1.0 - style.pressure_variation * (0.5 + 0.5 * np.tanh(smooth_noise(coverage.shape, 40.0, rng)))
     return moved * pressure
 

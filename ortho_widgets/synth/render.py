@@ -10,8 +10,16 @@ from .zbuffer import render_depth
 #: one colour per part, cycled (RGB, 0-255); the widgets' 3D preview uses the same palette
 PALETTE = np.array(
     [
-        [76, 120, 168], [245, 133, 24], [84, 162, 75], [228, 87, 86], [114, 183, 178],
-        [238, 202, 59], [178, 121, 162], [255, 157, 166], [157, 117, 93], [186, 176, 172],
+        [76, 120, 168],
+        [245, 133, 24],
+        [84, 162, 75],
+        [228, 87, 86],
+        [114, 183, 178],
+        [238, 202, 59],
+        [178, 121, 162],
+        [255, 157, 166],
+        [157, 117, 93],
+        [186, 176, 172],
     ],
     dtype=np.float64,
 )
@@ -25,8 +33,9 @@ def _turn(azimuth: float, elevation: float) -> np.ndarray:
     return pitch @ yaw
 
 
-def shaded_view(meshes, *, azimuth: float = 35.0, elevation: float = 15.0, size=(400, 400), colors=None,
-                margin: float = 0.06) -> np.ndarray:
+def shaded_view(
+    meshes, *, azimuth: float = 35.0, elevation: float = 15.0, size=(400, 400), colors=None, margin: float = 0.06
+) -> np.ndarray:
     """A Lambert-shaded orthographic picture of one or more meshes.
 
     Parameters

@@ -110,8 +110,9 @@ class ViewCanvas(VBox):
     Actions a canvas cannot do itself (``"save"``, ``"load"``) go to the callbacks of :meth:`on_action`.
     """
 
-    def __init__(self, model, view: str, *, state: UIState | None = None, theme: Theme = THEME,
-                 clock=time.monotonic, **kwargs) -> None:
+    def __init__(
+        self, model, view: str, *, state: UIState | None = None, theme: Theme = THEME, clock=time.monotonic, **kwargs
+    ) -> None:
         if view not in ("front", "side"):
             raise ValueError(f"view: expected 'front' or 'side', got {view!r}")
         self.model = model
@@ -132,8 +133,9 @@ class ViewCanvas(VBox):
         height, width = self._image_shape()
         scale = min(1.0, MAX_CANVAS_PX / max(height, width))
         size = (max(1, round(width * scale)), max(1, round(height * scale)))
-        self.canvas = MultiCanvas(len(LAYERS), width=size[0], height=size[1],
-                                  layout=Layout(width=f"{size[0]}px", height="auto"))
+        self.canvas = MultiCanvas(
+            len(LAYERS), width=size[0], height=size[1], layout=Layout(width=f"{size[0]}px", height="auto")
+        )
         self.canvas.add_class("ortho-canvas")
         self.layers = dict(zip(LAYERS, (self.canvas[i] for i in range(len(LAYERS))), strict=True))
         self.zoom, self.offset = 1.0, (0.0, 0.0)
@@ -174,8 +176,12 @@ class ViewCanvas(VBox):
             elif event == "mouse_wheel":
                 self._wheel(float(content.get("y", 0.0)))
             elif event == "key_down":
-                action = action_for(content.get("key", ""), bool(content.get("shift_key")),
-                                    bool(content.get("ctrl_key")), bool(content.get("meta_key")))
+                action = action_for(
+                    content.get("key", ""),
+                    bool(content.get("shift_key")),
+                    bool(content.get("ctrl_key")),
+                    bool(content.get("meta_key")),
+                )
                 if action is not None:
                     self.perform(action)
             elif event == "client_ready":
@@ -304,8 +310,10 @@ class ViewCanvas(VBox):
         if drag is None:
             return
         if drag.what == "pan":
-            self.offset = (drag.start_offset[0] + cx - drag.start_canvas[0],
-                           drag.start_offset[1] + cy - drag.start_canvas[1])
+            self.offset = (
+                drag.start_offset[0] + cx - drag.start_canvas[0],
+                drag.start_offset[1] + cy - drag.start_canvas[1],
+            )
             self.request(*LAYERS)
         elif drag.what == "mark":
             last = np.array(drag.points[-1])
@@ -348,9 +356,15 @@ class ViewCanvas(VBox):
         pending = self.state.pending
         last_time, last_xy = self._last_click
         self._last_click = (now, (x, y))
-        if (pending is not None and pending.view == self.view and pending.kind == tool and pending.points
-                and now - last_time < DOUBLE_CLICK_S and last_xy is not None
-                and np.hypot(x - last_xy[0], y - last_xy[1]) * self.zoom <= self.theme.pick_radius):
+        if (
+            pending is not None
+            and pending.view == self.view
+            and pending.kind == tool
+            and pending.points
+            and now - last_time < DOUBLE_CLICK_S
+            and last_xy is not None
+            and np.hypot(x - last_xy[0], y - last_xy[1]) * self.zoom <= self.theme.pick_radius
+        ):
             self.finish()
             return
         if pending is None or pending.view != self.view or pending.kind != tool:
@@ -597,21 +611,32 @@ class ViewCanvas(VBox):
                     colour = theme.part_colour(names.index(name))
                     shapes.append(Shape(f"cylinder:{name}", "polygons", points, colour, width, counts=counts))
             key_points = doc.part(name).alignment[self.view]
-            shapes.append(Shape(f"alignment:{name}", "line", self._alignment_line(name), theme.kinds["alignment"],
-                                width))
-            shapes.append(Shape(f"keypoints:{name}", "dots", key_points, theme.kinds["alignment"],
-                                theme.point_radius * (1.25 if selected else 1.0)))
+            shapes.append(
+                Shape(f"alignment:{name}", "line", self._alignment_line(name), theme.kinds["alignment"], width)
+            )
+            shapes.append(
+                Shape(
+                    f"keypoints:{name}",
+                    "dots",
+                    key_points,
+                    theme.kinds["alignment"],
+                    theme.point_radius * (1.25 if selected else 1.0),
+                )
+            )
         for ref in self._visible_strokes():
             colour = theme.kinds[ref.kind]
             if ref.id == model.selected_stroke:
-                shapes.append(Shape(f"selected:{ref.id}", "line", self._line(ref.points), theme.selection,
-                                    theme.selected_width + 4))
+                shapes.append(
+                    Shape(
+                        f"selected:{ref.id}", "line", self._line(ref.points), theme.selection, theme.selected_width + 4
+                    )
+                )
             if ref.width is not None:  # a mark: a brush of its width, in image pixels
-                shapes.append(Shape(f"{ref.kind}:{ref.id}", "line", ref.points, colour, ref.width, alpha=0.5,
-                                    image_px=True))
+                shapes.append(
+                    Shape(f"{ref.kind}:{ref.id}", "line", ref.points, colour, ref.width, alpha=0.5, image_px=True)
+                )
             else:
-                shapes.append(Shape(f"{ref.kind}:{ref.id}", "line", self._line(ref.points), colour,
-                                    theme.line_width))
+                shapes.append(Shape(f"{ref.kind}:{ref.id}", "line", self._line(ref.points), colour, theme.line_width))
             shapes.append(Shape(f"points:{ref.id}", "dots", ref.points, colour, theme.point_radius * 0.75))
         return shapes
 
@@ -646,8 +671,11 @@ class ViewCanvas(VBox):
                 guides("guide:pending", row_of(pending.view, pending.points), colour, (2, 4))
         drag = self._drag
         if drag is not None and drag.what == "mark" and len(drag.points) >= 2:
-            shapes.append(Shape("mark", "line", np.array(drag.points), theme.kinds[self.model.tool], 6.0,
-                                alpha=0.5, image_px=True))
+            shapes.append(
+                Shape(
+                    "mark", "line", np.array(drag.points), theme.kinds[self.model.tool], 6.0, alpha=0.5, image_px=True
+                )
+            )
         if state.cursor is not None:
             view, x, y = state.cursor
             guides("guide:cursor", row_of(view, [(x, y)]), theme.cursor_guide, (6, 4))
@@ -750,8 +778,16 @@ def _same_drawing(a, b) -> bool:
 
 
 def _same_shape(a: Shape, b: Shape) -> bool:
-    if (a.tag, a.kind, a.colour, a.width, a.dash, a.alpha, a.counts, a.image_px) != \
-            (b.tag, b.kind, b.colour, b.width, b.dash, b.alpha, b.counts, b.image_px):
+    if (a.tag, a.kind, a.colour, a.width, a.dash, a.alpha, a.counts, a.image_px) != (
+        b.tag,
+        b.kind,
+        b.colour,
+        b.width,
+        b.dash,
+        b.alpha,
+        b.counts,
+        b.image_px,
+    ):
         return False
     if a.kind == "image":  # an image widget's value is replaced when its pixels change
         return a.image is b.image and a.image.value is b.image.value

@@ -46,41 +46,50 @@ class Action:
         return f"{self.help} ({' or '.join(_show(key) for key in self.keys)})"
 
 
-ACTIONS = {action.name: action for action in (
-    Action("alignment", "Align", "Alignment tool: click key points of a part's skeleton; Enter or a double "
-           "click ends the stroke and makes the part", ("a",)),
-    Action("edge", "Edge", "Edge mark: drag over lines the drawing lacks, for the selected part", ("m",)),
-    Action("background", "Bkgnd", "Background mark: drag over lines to ignore, for the selected part", ("n",)),
-    Action("addition", "Add", "Addition stroke: click points of a boundary of the selected part; Enter ends",
-           ("b",)),
-    Action("erosion", "Erode", "Erosion stroke: click points of the outline an end cap should have; Enter ends",
-           ("e",)),
-    Action("edit", "Edit", "Edit tool: drag any visible vertex; with the lock on, along its epipolar row",
-           ("v",)),
-    Action("eraser", "Erase", "Eraser: click a stroke to delete it", ("x",)),
-    Action("pan", "Pan", "Pan tool: drag the view; the wheel zooms at the cursor", ("h",)),
-    Action("undo", "Undo", "Undo", ("z",)),
-    Action("redo", "Redo", "Redo", ("y", "Shift+z")),
-    Action("save", "Save", "Save the annotations to the document file", ("s",)),
-    Action("load", "Load", "Load the annotations from the document file", ("l",)),
-    Action("delete", "Delete", "Delete the selected stroke, or else the selected part", ("Delete", "Backspace")),
-    Action("finish", "Finish", "End the stroke being drawn", ("Enter",)),
-    Action("cancel", "Cancel", "Drop the stroke being drawn", ("Escape",)),
-    Action("relocate", "Relocate", "Move the selected stroke to the other view (V1 <-> V2)", ("r",)),
-    Action("mirror", "Mirror", "Add the mirror image of the selected part across the symmetry plane", ()),
-    Action("lock", "Lock", "Epipolar lock: edited vertices keep their row (their epipolar line)", ("k",)),
-    Action("zoom_in", "+", "Zoom in", ("+", "=")),
-    Action("zoom_out", "-", "Zoom out", ("-",)),
-    Action("zoom_reset", "Fit", "Fit the drawing in the canvas", ("0",)),
-    Action("pan_left", "Left", "Pan left", ("ArrowLeft",)),
-    Action("pan_right", "Right", "Pan right", ("ArrowRight",)),
-    Action("pan_up", "Up", "Pan up", ("ArrowUp",)),
-    Action("pan_down", "Down", "Pan down", ("ArrowDown",)),
-    Action("view:V1", "V1", "Front view only", ("1",)),
-    Action("view:V2", "V2", "Side view only", ("2",)),
-    Action("view:V3D", "V3D", "3D view only", ("3",)),
-    Action("view:all", "All", "Both views and the 3D view", ("4",)),
-)}
+ACTIONS = {
+    action.name: action
+    for action in (
+        Action(
+            "alignment",
+            "Align",
+            "Alignment tool: click key points of a part's skeleton; Enter or a double "
+            "click ends the stroke and makes the part",
+            ("a",),
+        ),
+        Action("edge", "Edge", "Edge mark: drag over lines the drawing lacks, for the selected part", ("m",)),
+        Action("background", "Bkgnd", "Background mark: drag over lines to ignore, for the selected part", ("n",)),
+        Action(
+            "addition", "Add", "Addition stroke: click points of a boundary of the selected part; Enter ends", ("b",)
+        ),
+        Action(
+            "erosion", "Erode", "Erosion stroke: click points of the outline an end cap should have; Enter ends", ("e",)
+        ),
+        Action("edit", "Edit", "Edit tool: drag any visible vertex; with the lock on, along its epipolar row", ("v",)),
+        Action("eraser", "Erase", "Eraser: click a stroke to delete it", ("x",)),
+        Action("pan", "Pan", "Pan tool: drag the view; the wheel zooms at the cursor", ("h",)),
+        Action("undo", "Undo", "Undo", ("z",)),
+        Action("redo", "Redo", "Redo", ("y", "Shift+z")),
+        Action("save", "Save", "Save the annotations to the document file", ("s",)),
+        Action("load", "Load", "Load the annotations from the document file", ("l",)),
+        Action("delete", "Delete", "Delete the selected stroke, or else the selected part", ("Delete", "Backspace")),
+        Action("finish", "Finish", "End the stroke being drawn", ("Enter",)),
+        Action("cancel", "Cancel", "Drop the stroke being drawn", ("Escape",)),
+        Action("relocate", "Relocate", "Move the selected stroke to the other view (V1 <-> V2)", ("r",)),
+        Action("mirror", "Mirror", "Add the mirror image of the selected part across the symmetry plane", ()),
+        Action("lock", "Lock", "Epipolar lock: edited vertices keep their row (their epipolar line)", ("k",)),
+        Action("zoom_in", "+", "Zoom in", ("+", "=")),
+        Action("zoom_out", "-", "Zoom out", ("-",)),
+        Action("zoom_reset", "Fit", "Fit the drawing in the canvas", ("0",)),
+        Action("pan_left", "Left", "Pan left", ("ArrowLeft",)),
+        Action("pan_right", "Right", "Pan right", ("ArrowRight",)),
+        Action("pan_up", "Up", "Pan up", ("ArrowUp",)),
+        Action("pan_down", "Down", "Pan down", ("ArrowDown",)),
+        Action("view:V1", "V1", "Front view only", ("1",)),
+        Action("view:V2", "V2", "Side view only", ("2",)),
+        Action("view:V3D", "V3D", "3D view only", ("3",)),
+        Action("view:all", "All", "Both views and the 3D view", ("4",)),
+    )
+}
 
 
 def _chord(key: str, shift: bool) -> str:

@@ -56,22 +56,29 @@ class Preview3D(VBox):
     #: (bool) show only the selected part (all parts when none is selected)
     selected_only = Bool(False)
 
-    def __init__(self, model=None, *, state=None, width: int = 420, height: int = 420, theme: Theme = THEME,
-                 **kwargs) -> None:
+    def __init__(
+        self, model=None, *, state=None, width: int = 420, height: int = 420, theme: Theme = THEME, **kwargs
+    ) -> None:
         self.theme = theme
         self._parts: dict[str, _PartView] = {}
         self._fitted = False
-        self.camera = three.PerspectiveCamera(position=[0.0, 0.0, 4.0], fov=FOV, aspect=width / height,
-                                              near=0.01, far=100.0,
-                                              children=[three.DirectionalLight(position=[1.0, 2.0, 3.0],
-                                                                               intensity=0.7)])
+        self.camera = three.PerspectiveCamera(
+            position=[0.0, 0.0, 4.0],
+            fov=FOV,
+            aspect=width / height,
+            near=0.01,
+            far=100.0,
+            children=[three.DirectionalLight(position=[1.0, 2.0, 3.0], intensity=0.7)],
+        )
         # the parts sit in a group moved so that their centre is the origin, where the orbit controls aim
         self.group = three.Group()
-        self.scene = three.Scene(children=[self.camera, three.AmbientLight(intensity=0.45), self.group],
-                                 background="#f6f8fa")
+        self.scene = three.Scene(
+            children=[self.camera, three.AmbientLight(intensity=0.45), self.group], background="#f6f8fa"
+        )
         self.controls = three.OrbitControls(controlling=self.camera)
-        self.renderer = three.Renderer(scene=self.scene, camera=self.camera, controls=[self.controls],
-                                       width=width, height=height, antialias=True)
+        self.renderer = three.Renderer(
+            scene=self.scene, camera=self.camera, controls=[self.controls], width=width, height=height, antialias=True
+        )
         super().__init__([self.renderer], **kwargs)
         self.add_class("ortho-preview")
         self.observe(self._restyle, names=["shading", "wireframe"])
@@ -99,8 +106,9 @@ class Preview3D(VBox):
         """
         names = list(parts)
         removed = [name for name in self._parts if name not in parts]
-        if not removed and all(name in self._parts and self._parts[name].source is mesh
-                               for name, mesh in parts.items()):
+        if not removed and all(
+            name in self._parts and self._parts[name].source is mesh for name, mesh in parts.items()
+        ):
             return
         added = []
         with self.renderer.hold():
@@ -152,14 +160,20 @@ class Preview3D(VBox):
     def _build(self, name: str, vertices, faces, mesh, index: int, old: _PartView | None) -> _PartView:
         position = three.BufferAttribute(vertices, normalized=False)
         normal = three.BufferAttribute(_normals(mesh), normalized=False)
-        geometry = three.BufferGeometry(attributes={
-            "position": position,
-            "normal": normal,
-            "index": three.BufferAttribute(faces.ravel(), normalized=False),
-        })
+        geometry = three.BufferGeometry(
+            attributes={
+                "position": position,
+                "normal": normal,
+                "index": three.BufferAttribute(faces.ravel(), normalized=False),
+            }
+        )
         if old is None:
-            material = three.MeshPhongMaterial(color=self.theme.part_colour(index), shininess=20,
-                                               flatShading=self.shading == "flat", wireframe=self.wireframe)
+            material = three.MeshPhongMaterial(
+                color=self.theme.part_colour(index),
+                shininess=20,
+                flatShading=self.shading == "flat",
+                wireframe=self.wireframe,
+            )
             mesh_widget = three.Mesh(geometry, material, name=name)
         else:
             material, mesh_widget = old.material, old.mesh
@@ -193,8 +207,11 @@ def _close(view: _PartView, *, everything: bool) -> None:
 
 
 def _same_topology(view: _PartView, vertices: np.ndarray, faces: np.ndarray) -> bool:
-    return (len(vertices) == len(view.normal.array) and faces.shape == view.faces.shape
-            and (faces is view.faces or np.array_equal(faces, view.faces)))
+    return (
+        len(vertices) == len(view.normal.array)
+        and faces.shape == view.faces.shape
+        and (faces is view.faces or np.array_equal(faces, view.faces))
+    )
 
 
 def _normals(mesh) -> np.ndarray:

@@ -52,8 +52,9 @@ class Studio(VBox):
         self.model = model
         self.state = UIState()
         # the preview observes the model first: a settled change reaches the 3D view before the canvases redraw
-        self.preview = Preview3D(model, state=self.state, theme=theme, width=PREVIEW_SIZE["beside"],
-                                 height=PREVIEW_SIZE["beside"])
+        self.preview = Preview3D(
+            model, state=self.state, theme=theme, width=PREVIEW_SIZE["beside"], height=PREVIEW_SIZE["beside"]
+        )
         self.front = ViewCanvas(model, "front", state=self.state, theme=theme)
         self.side = ViewCanvas(model, "side", state=self.state, theme=theme)
         self.canvases = {"front": self.front, "side": self.side}
@@ -64,8 +65,9 @@ class Studio(VBox):
         self.toolbar = Toolbar(model, self.state, self.perform, preview=self.preview)
         self.status = HTML()
         self.path = Text(value=str(path), description="File", layout=Layout(width="320px"))
-        self.views = HBox([self.front, self.side, self.preview],
-                          layout=Layout(align_items="flex-start", flex_flow="row wrap"))
+        self.views = HBox(
+            [self.front, self.side, self.preview], layout=Layout(align_items="flex-start", flex_flow="row wrap")
+        )
         panels = [self._parts_panel(), self._drawings_panel(), self._files_panel()]
         for panel in panels:
             panel.layout.margin = "0 24px 0 0"
@@ -128,8 +130,13 @@ class Studio(VBox):
     def _parts_panel(self) -> VBox:
         model = self.model
         self._syncing = False
-        self.part_list = Select(options=model.document.part_names, value=model.selection, rows=8,
-                                description="Parts", layout=Layout(width="260px"))
+        self.part_list = Select(
+            options=model.document.part_names,
+            value=model.selection,
+            rows=8,
+            description="Parts",
+            layout=Layout(width="260px"),
+        )
         self.part_list.observe(self._pick_part, names="value")
         model.observe(self._sync_parts, names=["document", "selection"])
         self.new_name = Text(placeholder="new name", layout=Layout(width="150px"))
@@ -145,8 +152,9 @@ class Studio(VBox):
         self.uploads = {}
         rows = [HTML("<b>Drawings</b>")]
         for view in ("front", "side"):
-            upload = FileUpload(accept="image/*", multiple=False, description=f"{view.capitalize()} image",
-                                layout=_WIDE)
+            upload = FileUpload(
+                accept="image/*", multiple=False, description=f"{view.capitalize()} image", layout=_WIDE
+            )
             upload.observe(lambda change, view=view: self._upload(view, change["new"]), names="value")
             self.uploads[view] = upload
             rows.append(upload)
@@ -155,8 +163,9 @@ class Studio(VBox):
             "front_x": FloatText(description="Front x", tooltip="front pixel column of X = 0"),
             "side_x": FloatText(description="Side x", tooltip="side pixel column of Z = 0"),
             "scale": FloatText(description="Px / unit", tooltip="pixels per world unit, both views"),
-            "flip": Checkbox(description="Flip side", tooltip="the side drawing faces the other way (h = +Z)",
-                             indent=False),
+            "flip": Checkbox(
+                description="Flip side", tooltip="the side drawing faces the other way (h = +Z)", indent=False
+            ),
         }
         for widget in self.calibration.values():
             widget.layout = Layout(width="220px")
@@ -172,12 +181,12 @@ class Studio(VBox):
         load = Button(description="Load", tooltip="Load the document (L)", layout=_WIDE)
         load.on_click(lambda _: self.perform("load"))
         self.export_format = Dropdown(options=[(f.upper(), f) for f in EXPORTS], value="glb", layout=_WIDE)
-        prepare = Button(description="Export mesh", tooltip="Make a download link of the current mesh",
-                         layout=_WIDE)
+        prepare = Button(description="Export mesh", tooltip="Make a download link of the current mesh", layout=_WIDE)
         prepare.on_click(lambda _: self._offer_download())
         self.download = HTML()
-        return VBox([HTML("<b>Files</b>"), self.path, HBox([save, load]), HBox([self.export_format, prepare]),
-                     self.download])
+        return VBox(
+            [HTML("<b>Files</b>"), self.path, HBox([save, load]), HBox([self.export_format, prepare]), self.download]
+        )
 
     # -- reactions ------------------------------------------------------------------------------------
     def _pick_part(self, change) -> None:
@@ -216,8 +225,12 @@ class Studio(VBox):
     def _calibration_values(self) -> dict:
         """The document's calibration, full precision, keyed like :attr:`calibration`'s number boxes."""
         views = self.model.document.views
-        return {"row": views["front"].origin[1], "front_x": views["front"].origin[0],
-                "side_x": views["side"].origin[0], "scale": views["front"].pixels_per_unit}
+        return {
+            "row": views["front"].origin[1],
+            "front_x": views["front"].origin[0],
+            "side_x": views["side"].origin[0],
+            "scale": views["front"].pixels_per_unit,
+        }
 
     def _sync_calibration(self, change=None) -> None:
         """Show the calibration rounded to :data:`CALIBRATION_DECIMALS` (the document keeps its precision)."""
@@ -229,19 +242,25 @@ class Studio(VBox):
     def _calibrate(self) -> None:
         """Apply the boxes; a box the user left as shown keeps the document's full-precision value."""
         c = self.calibration
-        value = {key: full if c[key].value == round(float(full), CALIBRATION_DECIMALS) else c[key].value
-                 for key, full in self._calibration_values().items()}
+        value = {
+            key: full if c[key].value == round(float(full), CALIBRATION_DECIMALS) else c[key].value
+            for key, full in self._calibration_values().items()
+        }
         row = value["row"]
-        self.model.set_calibration(origin={"front": (value["front_x"], row), "side": (value["side_x"], row)},
-                                   pixels_per_unit=value["scale"], flip=c["flip"].value)
+        self.model.set_calibration(
+            origin={"front": (value["front_x"], row), "side": (value["side_x"], row)},
+            pixels_per_unit=value["scale"],
+            flip=c["flip"].value,
+        )
 
     def _offer_download(self) -> None:
         file_type = self.export_format.value
         data = self.export(file_type)
         name = f"ortho-model.{file_type}"
         uri = f"data:{EXPORTS[file_type]};base64,{base64.b64encode(data).decode('ascii')}"
-        self.download.value = (f'<a download="{name}" href="{uri}">Download {html.escape(name)} '
-                               f"({len(data) / 1024:.0f} kB)</a>")
+        self.download.value = (
+            f'<a download="{name}" href="{uri}">Download {html.escape(name)} ({len(data) / 1024:.0f} kB)</a>'
+        )
 
     def _layout(self, change=None) -> None:
         mode = self.state.view_mode

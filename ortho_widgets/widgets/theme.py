@@ -17,8 +17,18 @@ def _kind_colours() -> dict:
 
 def _part_palette() -> tuple:
     # Okabe-Ito and Tableau hues, distinguishable with the common colour-vision deficiencies
-    return ("#4e79a7", "#f28e2b", "#59a14f", "#e15759", "#76b7b2", "#edc948", "#b07aa1", "#ff9da7",
-            "#9c755f", "#bab0ac")
+    return (
+        "#4e79a7",
+        "#f28e2b",
+        "#59a14f",
+        "#e15759",
+        "#76b7b2",
+        "#edc948",
+        "#b07aa1",
+        "#ff9da7",
+        "#9c755f",
+        "#bab0ac",
+    )
 
 
 @dataclass(frozen=True)

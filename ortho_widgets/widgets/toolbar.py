@@ -26,21 +26,31 @@ class Toolbar(VBox):
 
     def __init__(self, model, state, perform, *, preview=None, **kwargs) -> None:
         self.model, self.state = model, state
-        self.tools = ToggleButtons(options=[(ACTIONS[t].label, t) for t in TOOLS],
-                                   tooltips=[ACTIONS[t].tooltip for t in TOOLS], value=self._tool(),
-                                   style={"button_width": "auto"})
-        self.tools.observe(lambda change: perform(change["new"]) if change["new"] != self._tool() else None,
-                           names="value")
+        self.tools = ToggleButtons(
+            options=[(ACTIONS[t].label, t) for t in TOOLS],
+            tooltips=[ACTIONS[t].tooltip for t in TOOLS],
+            value=self._tool(),
+            style={"button_width": "auto"},
+        )
+        self.tools.observe(
+            lambda change: perform(change["new"]) if change["new"] != self._tool() else None, names="value"
+        )
         model.observe(self._sync_tool, names="tool")
         state.observe(self._sync_tool, names="pan")
-        self.view_mode = ToggleButtons(options=[(ACTIONS[f"view:{v}"].label, v) for v in VIEW_MODES],
-                                       tooltips=[ACTIONS[f"view:{v}"].tooltip for v in VIEW_MODES],
-                                       style={"button_width": "auto"})
-        self.render_mode = ToggleButtons(options=[(m.capitalize(), m) for m in RENDER_MODES],
-                                         tooltips=["Draw annotations as segments between their points",
-                                                   "Draw annotations as Catmull-Rom curves",
-                                                   "Draw each part as its generated cylinder's outline"],
-                                         style={"button_width": "auto"})
+        self.view_mode = ToggleButtons(
+            options=[(ACTIONS[f"view:{v}"].label, v) for v in VIEW_MODES],
+            tooltips=[ACTIONS[f"view:{v}"].tooltip for v in VIEW_MODES],
+            style={"button_width": "auto"},
+        )
+        self.render_mode = ToggleButtons(
+            options=[(m.capitalize(), m) for m in RENDER_MODES],
+            tooltips=[
+                "Draw annotations as segments between their points",
+                "Draw annotations as Catmull-Rom curves",
+                "Draw each part as its generated cylinder's outline",
+            ],
+            style={"button_width": "auto"},
+        )
         link((state, "render_mode"), (self.render_mode, "value"))
         link((state, "view_mode"), (self.view_mode, "value"))
         self.selected_only = self._toggle("Selected only", "Show only the selected part's annotations and mesh")
@@ -62,8 +72,9 @@ class Toolbar(VBox):
         if preview is not None:
             self.smooth = self._toggle("Smooth", "Smooth shading in the 3D view (off: flat)")
             self.smooth.value = preview.shading == "smooth"
-            self.smooth.observe(lambda change: setattr(preview, "shading", "smooth" if change["new"] else "flat"),
-                                names="value")
+            self.smooth.observe(
+                lambda change: setattr(preview, "shading", "smooth" if change["new"] else "flat"), names="value"
+            )
             self.wireframe = self._toggle("Wireframe", "Show the 3D model's triangles")
             link((preview, "wireframe"), (self.wireframe, "value"))
             options += [self.smooth, self.wireframe]
