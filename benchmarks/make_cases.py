@@ -1,7 +1,7 @@
 """Make the drawings, ground truth and empty document of every quality-benchmark case.
 
 For each case below: load the shared mesh, turn it to face +Z (``normalize_mesh``, with the front axis
-checked by eye, see ``docs/notes/synth-metrics.md``), draw the front and side views (512 x 512, ink) and write
+checked by eye, see ``docs/method.md``), draw the front and side views (512 x 512, ink) and write
 ``benchmarks/cases/<name>/``: ``front.png``, ``side.png``, ``truth.ply`` (the normalised mesh, in the document's
 world coordinates), ``SOURCES.md`` (licence and credit) and ``skeleton.json``, a document with the two views
 and no parts. It writes no strokes: those are placed by hand, from the drawings, in ``doc.json`` (alignment

@@ -1,6 +1,6 @@
 """The document: two views and the parts annotated on them; loading, validating and atomic saving.
 
-The format is the spec ``document-v1.md``; ``docs/notes/document.md`` lists the choices made here.
+The format is the spec ``document-v1.md``; ``docs/method.md`` lists the choices made here.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 The boundary search of the base mesh (paper, Eq. 3) marches along rays and stops at the first line it
 crosses, so an edge mask here is the set of line pixels themselves (each stroke a connected band a few
 pixels wide), not the double response of a gradient detector such as Canny. Method and measurements:
-``docs/notes/edges.md``.
+``docs/method.md``.
 
 Images are (H, W) gray, (H, W, 3) RGB or (H, W, 4) RGBA ``uint8`` arrays, indexed ``image[y, x]``
 (pixel x right, y down); RGBA is composited on white.

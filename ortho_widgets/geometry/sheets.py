@@ -2,7 +2,7 @@
 
 This is Dust3D's convention: both views at the same height and scale, so a world height Y is the same
 pixel row in both halves (the epipolar constraint of the two orthographic cameras, see ``cameras.py``).
-Pixel ``(x, y)``: x right, y down, pixel ``i`` covering ``[i, i + 1)``. Choices: ``docs/notes/edges.md``.
+Pixel ``(x, y)``: x right, y down, pixel ``i`` covering ``[i, i + 1)``. Choices: ``docs/method.md``.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ documents is then a list of exact snapshots that costs a few objects per step, a
 this change touch" is an identity test (:func:`changed_parts`).
 
 Points are pixels of their own view's image: x right, y down, origin at the top-left corner
-(``docs/notes/model.md`` and :mod:`ortho_widgets.geometry.cameras`).
+(``docs/design.md`` and :mod:`ortho_widgets.geometry.cameras`).
 """
 
 from __future__ import annotations

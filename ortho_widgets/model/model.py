@@ -2,7 +2,7 @@
 
 No view lives here and nothing imports ipywidgets: the widgets observe these traits and call these
 methods, and so can a notebook cell. Choices where the paper and the issue leave room (lock semantics,
-stroke ids, what a failure keeps, which parts an edit re-runs) are in ``docs/notes/model.md``.
+stroke ids, what a failure keeps, which parts an edit re-runs) are in ``docs/design.md``.
 
 Every point is in pixels of its own view's image: x right, y down, origin at the top-left corner.
 """

@@ -9,7 +9,7 @@
 * :func:`refine_meshes` after meshing: erosion strokes deform end caps by Laplacian editing
   (:mod:`.erosion`), and Eq. 5's residuals go into ``result.fit``.
 
-Method notes: ``docs/notes/refinement.md``.
+Method notes: ``docs/method.md``.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True)
 class RefinementSettings:
-    """The few numbers the refinement step depends on; ``docs/notes/refinement.md`` says how each was chosen.
+    """The few numbers the refinement step depends on; ``docs/method.md`` says how each was chosen.
 
     Region-based boundary extraction (:mod:`~ortho_widgets.refinement.regions`)
 

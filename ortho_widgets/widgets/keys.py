@@ -2,7 +2,7 @@
 
 Keys are the browser's ``KeyboardEvent.key`` values that ipycanvas forwards (``"z"``, ``"Z"`` with Shift,
 ``"Enter"``, ``"Delete"``...). The paper's keys are Z (undo), S (save), L (load), B (addition) and E
-(erosion); the rest are ours (``docs/notes/widgets.md``).
+(erosion); the rest are ours (``docs/design.md``).
 """
 
 from __future__ import annotations

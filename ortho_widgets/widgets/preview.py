@@ -4,7 +4,7 @@ An update sends only what changed: a part whose mesh object is the same is skipp
 is unchanged gets its float32 positions reassigned and its normals recomputed in the browser
 (``computeVertexNormals`` on the geometry), so its bytes on the wire are the positions and a few hundred bytes of
 JSON; a new part, or one whose faces changed, gets a new geometry with float32 positions, uint32 indices and
-float32 normals (``docs/notes/widgets.md`` explains why new geometries carry their normals).
+float32 normals (``docs/design.md`` explains why new geometries carry their normals).
 """
 
 from __future__ import annotations

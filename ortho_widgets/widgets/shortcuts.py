@@ -7,7 +7,7 @@ whose target carries the ``data-lm-suppress-shortcuts`` attribute. The matcher t
 the command-mode selectors (``.jp-Notebook.jp-mod-commandMode ... :focus``) match the focused canvas, so the
 attribute must be on the canvas element, not on a container. :class:`ShortcutGuard` is a hidden anywidget that
 sets it on every ``<canvas>`` inside its studio, and gives the keyboard focus back to the last canvas after a
-click on one of the studio's buttons, so that the next key goes to the canvas (``docs/notes/widgets.md``).
+click on one of the studio's buttons, so that the next key goes to the canvas (``docs/design.md``).
 """
 
 from __future__ import annotations

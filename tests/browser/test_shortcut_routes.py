@@ -1,4 +1,4 @@
-"""Which route keeps single-key shortcuts on a focused canvas away from the notebook (docs/notes/shortcuts.md).
+"""Which route keeps single-key shortcuts on a focused canvas away from the notebook (docs/design.md).
 
 Measures, in JupyterLab and in Notebook 7, the routes of ``notebooks/keys.ipynb``: a plain ipycanvas canvas, the
 ``data-lm-suppress-shortcuts`` attribute on a container, the same attribute on the focused canvas itself, and a
