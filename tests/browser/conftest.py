@@ -27,15 +27,22 @@ HERE = Path(__file__).resolve().parent
 
 
 def pytest_collection_modifyitems(config, items):
-    """Mark every test in this folder ``browser`` and skip them all where no Chromium is installed."""
+    """Mark every test in this folder ``browser``, skip them all where no Chromium is installed, and run them
+    last: Playwright's sync API keeps an asyncio loop running in the main thread while its session fixture
+    lives, which would make every later test look as if it ran inside a kernel's event loop."""
     skip = pytest.mark.skip(
         reason=f"browser tests need Chromium at {CHROMIUM} (Debian: apt-get install chromium); not found"
     )
+    browser = []
     for item in items:
         if HERE in Path(str(item.fspath)).resolve().parents:
             item.add_marker(pytest.mark.browser)
             if not CHROMIUM.exists():
                 item.add_marker(skip)
+            browser.append(item)
+    last = {id(item) for item in browser}
+    others = [item for item in items if id(item) not in last]
+    items[:] = others + browser
 
 
 @pytest.fixture(scope="session")
