@@ -61,13 +61,6 @@ def test_snap_moves_only_the_row_onto_the_epipolar_line():
     assert snapped[0, 1] == pytest.approx(side[0, 1])
 
 
-def test_transfer_keeps_rows_and_defaults_to_the_symmetry_plane():
-    cams = pair()
-    moved = cams.transfer("front", [[300.0, 100.0], [10.0, 400.0]])
-    np.testing.assert_allclose(moved[:, 0], 250.0)
-    np.testing.assert_allclose(moved[:, 1], cams.epipolar_row("front", [[300.0, 100.0], [10.0, 400.0]]))
-
-
 def test_bad_cameras_and_shapes_are_named():
     with pytest.raises(ValueError, match="pixels_per_unit"):
         Camera("front", (0.0, 0.0), 0.0)

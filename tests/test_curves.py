@@ -5,10 +5,16 @@ import pytest
 
 from ortho_widgets.geometry.curves import (
     SkeletonCurve,
-    perpendicular,
     remove_coincident,
     rotation_minimizing_frames,
 )
+
+
+def perpendicular(vectors: np.ndarray) -> np.ndarray:
+    """(c, 3) unit vectors -> (c, 3) unit vectors perpendicular to them."""
+    helper = np.where(np.abs(vectors[:, 1:2]) < 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
+    normal = np.cross(vectors, helper)
+    return normal / np.linalg.norm(normal, axis=1, keepdims=True)
 
 
 def test_curve_passes_through_its_key_points():

@@ -152,15 +152,3 @@ class StereoPair:
         other = "side" if self[view] is self.front else "front"
         p[:, 1] = self.epipolar_row(other, reference)
         return p
-
-    def transfer(self, view: str, pixels, depth_pixels=None) -> np.ndarray:
-        """(n, 2) pixels of ``view`` -> (n, 2) pixels in the other view on the same epipolar rows.
-
-        ``depth_pixels`` (n,) gives the horizontal pixel in the other view; by default the other view's
-        origin column (h = 0), i.e. the symmetry plane.
-        """
-        p = _as_points(pixels, 2, "pixels")
-        other = self.other(view)
-        rows = self.epipolar_row(view, p)
-        cols = np.full(len(p), other.origin[0]) if depth_pixels is None else np.asarray(depth_pixels, float)
-        return np.column_stack((cols, rows))

@@ -155,10 +155,3 @@ def rotation_minimizing_frames(tangents: np.ndarray, first_normal: np.ndarray):
     normals -= np.sum(normals * tangents, axis=-1, keepdims=True) * tangents
     normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
     return normals, cross(tangents, normals)
-
-
-def perpendicular(vectors: np.ndarray) -> np.ndarray:
-    """(c, 3) unit vectors -> (c, 3) unit vectors perpendicular to them (deterministic choice)."""
-    helper = np.where(np.abs(vectors[:, 1:2]) < 0.9, [[0.0, 1.0, 0.0]], [[1.0, 0.0, 0.0]])
-    normal = cross(vectors, helper)
-    return normal / np.linalg.norm(normal, axis=1, keepdims=True)
