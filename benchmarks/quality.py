@@ -23,7 +23,7 @@ import numpy as np
 import trimesh
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from report import DOCS, machine, median_ms, write_section  # noqa: E402
+from report import DOCS, best_ms, machine, median_ms, write_section  # noqa: E402
 
 from ortho_widgets import reconstruct  # noqa: E402
 from ortho_widgets.document import Document, Part  # noqa: E402
@@ -315,17 +315,6 @@ def fit_line(x, y) -> dict:
     r2 = 1.0 - residual.var() / y.var()
     exponent = np.polyfit(np.log(x), np.log(y), 1)[0]
     return {"slope": float(slope), "intercept": float(intercept), "r2": float(r2), "exponent": float(exponent)}
-
-
-def best_ms(function, *, repeat: int = 9) -> float:
-    """The fastest of ``repeat`` calls in milliseconds (after one warm-up): the least disturbed by other load."""
-    function()
-    times = []
-    for _ in range(repeat):
-        start = time.perf_counter()
-        function()
-        times.append((time.perf_counter() - start) * 1e3)
-    return min(times)
 
 
 def scaling(case: str = "makehuman") -> str:

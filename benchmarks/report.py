@@ -12,8 +12,8 @@ from pathlib import Path
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
-def median_ms(function, *, repeat: int = 30, warmup: int = 3) -> float:
-    """Median wall time of ``function()`` in milliseconds."""
+def times_ms(function, *, repeat: int, warmup: int) -> list:
+    """Wall times of ``repeat`` calls of ``function()`` in milliseconds, after ``warmup`` untimed ones."""
     for _ in range(warmup):
         function()
     times = []
@@ -21,7 +21,17 @@ def median_ms(function, *, repeat: int = 30, warmup: int = 3) -> float:
         start = time.perf_counter()
         function()
         times.append((time.perf_counter() - start) * 1e3)
-    return statistics.median(times)
+    return times
+
+
+def median_ms(function, *, repeat: int = 30, warmup: int = 3) -> float:
+    """Median wall time of ``function()`` in milliseconds."""
+    return statistics.median(times_ms(function, repeat=repeat, warmup=warmup))
+
+
+def best_ms(function, *, repeat: int = 9) -> float:
+    """The fastest of ``repeat`` calls in milliseconds (after one warm-up): the least disturbed by other load."""
+    return min(times_ms(function, repeat=repeat, warmup=1))
 
 
 def machine() -> str:

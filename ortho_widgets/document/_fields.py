@@ -137,3 +137,14 @@ def copy_json(value):
     if isinstance(value, list):
         return [copy_json(v) for v in value]
     return value
+
+
+def per_view(value, name: str, what: str):
+    """``value`` for view ``name``: itself, or its entry when it is a per-view mapping ``{"front": .., "side": ..}``."""
+    if isinstance(value, dict):
+        if name not in value:
+            from .errors import DocumentError
+
+            raise DocumentError(f"{what}: a per-view mapping needs a {name!r} entry, got keys {list(value)}")
+        return value[name]
+    return value

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..geometry.cameras import Camera, StereoPair
-from ._fields import VIEWS, copy_json, extra_problems, show
+from ._fields import VIEWS, copy_json, extra_problems, per_view, show
 from .annotations import MARK_KEYS, PART_KEYS, STROKE_KEYS, STROKE_LISTS, Mark, Part, Stroke
 from .errors import DocumentError, UnknownPartError
 from .views import VIEW_KEYS, ViewSpec
@@ -133,8 +133,8 @@ class Document:
         """
         views = {name: _view_of(image) for name, image in (("front", front), ("side", side))}
         for name, view in views.items():
-            view.origin = _per_view(origin, name, "origin")
-            view.pixels_per_unit = _per_view(pixels_per_unit, name, "pixels_per_unit")
+            view.origin = per_view(origin, name, "origin")
+            view.pixels_per_unit = per_view(pixels_per_unit, name, "pixels_per_unit")
             if view.origin is None:
                 view.origin = (view.shape[1] / 2.0, views["front"].shape[0] / 2.0)
             if view.pixels_per_unit is None:
@@ -451,15 +451,6 @@ def _view_of(image) -> ViewSpec:
         return ViewSpec.from_array(image)
     file = Path(image).absolute()
     return ViewSpec(file.name, (0.0, 0.0), 1.0, base_dir=file.parent)
-
-
-def _per_view(value, name: str, what: str):
-    """``value`` for view ``name``: itself, or its entry when it is a per-view mapping."""
-    if isinstance(value, dict):
-        if name not in value:
-            raise DocumentError(f"{what}: a per-view mapping needs a {name!r} entry, got keys {list(value)}")
-        return value[name]
-    return value
 
 
 def _format_json(value, depth: int = 0) -> str:

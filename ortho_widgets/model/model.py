@@ -24,6 +24,7 @@ from traitlets import Bool, Dict, Enum, Float, HasTraits, Instance, Int, List, T
 
 from ..config import Resolution
 from ..document import Document, DocumentError, Part, ViewSpec
+from ..document._fields import per_view
 from ..geometry.cameras import VIEW_NAMES
 from ..reconstruct import Reconstruction, concatenate, edge_field, reconstruct
 from . import edits
@@ -475,9 +476,9 @@ class Model(HasTraits):
             for view in VIEW_NAMES:
                 spec = copy.copy(doc.views[view])
                 if origin is not None:
-                    spec.origin = _per_view(origin, view, "origin")
+                    spec.origin = per_view(origin, view, "origin")
                 if pixels_per_unit is not None:
-                    spec.pixels_per_unit = _per_view(pixels_per_unit, view, "pixels_per_unit")
+                    spec.pixels_per_unit = per_view(pixels_per_unit, view, "pixels_per_unit")
                 if flip is not None and view == "side":
                     spec.flip = flip
                 spec.__post_init__()
@@ -864,15 +865,6 @@ def _boxes_touch(a: np.ndarray, b: np.ndarray) -> bool:
     """Two (x0, y0, x1, y1) boxes overlap or lie within :data:`OVERLAP_MARGIN_PX` of each other."""
     m = OVERLAP_MARGIN_PX
     return bool(a[0] <= b[2] + m and b[0] <= a[2] + m and a[1] <= b[3] + m and b[1] <= a[3] + m)
-
-
-def _per_view(value, view: str, what: str):
-    """``value`` for ``view``: itself, or its entry when it is a per-view mapping."""
-    if isinstance(value, dict):
-        if view not in value:
-            raise ValueError(f"{what}: a per-view mapping needs a {view!r} entry, got keys {list(value)}")
-        return value[view]
-    return value
 
 
 def _new_view(image, old: ViewSpec, view: str) -> ViewSpec:
