@@ -7,6 +7,8 @@ from numbers import Real
 
 import numpy as np
 
+from .errors import DocumentError
+
 VIEWS = ("front", "side")
 
 
@@ -143,8 +145,6 @@ def per_view(value, name: str, what: str):
     """``value`` for view ``name``: itself, or its entry when it is a per-view mapping ``{"front": .., "side": ..}``."""
     if isinstance(value, dict):
         if name not in value:
-            from .errors import DocumentError
-
             raise DocumentError(f"{what}: a per-view mapping needs a {name!r} entry, got keys {list(value)}")
         return value[name]
     return value
