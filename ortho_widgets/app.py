@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 import tempfile
@@ -74,9 +75,17 @@ def serve_studio(document=None, *, port: int = 8866, open_browser: bool = True) 
         nbformat.write(notebook, path)
         command = voila_command(path, port=port, open_browser=open_browser)
         process = subprocess.Popen(command, cwd=folder)
+        # Ctrl+C and a plain ``kill`` both stop Voila too (a terminated parent would leave it serving)
+        previous = signal.signal(signal.SIGTERM, _interrupt)
         try:
             return process.wait()
         except KeyboardInterrupt:
             process.terminate()
             process.wait()
             return 0
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt

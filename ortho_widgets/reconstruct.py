@@ -236,45 +236,52 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     anywhere gets ``tolerances.fallback_radius`` of its length.
     """
     warnings = []
-    world = {}
+    world = {view: fill_missing(boundaries[view].world(), skeletons.t) for view in VIEW_NAMES}
     for view in VIEW_NAMES:
         vb: ViewBoundaries = boundaries[view]
-        world[view] = fill_missing(vb.world(), skeletons.t)
-    for index, name in enumerate(skeletons.names):
         # hidden samples (OCCLUDED) are the refinement's to report
-        missing = {}
-        for view in VIEW_NAMES:
-            vb = boundaries[view]
-            missing[view] = (np.isnan(vb.distance[index]) & (vb.source[index] != Source.OCCLUDED)).mean()
-        for view in VIEW_NAMES:
-            if missing[view] > 0.5:
-                warnings.append(
-                    f"part {name!r}: no edge found for {missing[view]:.0%} of its {view} boundary; "
-                    "interpolated (add an addition stroke or an edge mark)"
-                )
-            w = world[view][index]
-            for side in range(2):
-                if np.isnan(w[:, side]).all():
-                    w[:, side] = w[:, 1 - side]
-                    boundaries[view].source[index, :, side] = Source.FALLBACK
-        front, side = world["front"][index], world["side"][index]
-        if np.isnan(front).all() and np.isnan(side).all():
-            front[:] = side[:] = tolerances.fallback_radius * skeletons.lengths[index]
-            warnings.append(f"part {name!r}: no boundary found in either view; built with a default radius")
-        elif np.isnan(front).all():
-            front[:] = np.nanmean(side)
-        elif np.isnan(side).all():
-            side[:] = np.nanmean(front)
-        for view in VIEW_NAMES:
-            fallback = np.isnan(boundaries[view].distance[index]) & ~np.isin(
-                boundaries[view].source[index], (Source.INTERPOLATED, Source.OCCLUDED)
+        missing = (np.isnan(vb.distance) & (vb.source != Source.OCCLUDED)).mean(axis=(1, 2))
+        for index in np.flatnonzero(missing > 0.5):
+            warnings.append(
+                f"part {skeletons.names[index]!r}: no edge found for {missing[index]:.0%} of its {view} boundary; "
+                "interpolated (add an addition stroke or an edge mark)"
             )
-            boundaries[view].source[index][fallback] = Source.FALLBACK
+        # a side with nothing at all takes the opposite side
+        w = world[view]
+        empty = np.isnan(w).all(axis=1)  # (c, 2)
+        plus, minus = w[..., 0].copy(), w[..., 1].copy()
+        w[..., 0] = np.where(empty[:, None, 0], minus, plus)
+        w[..., 1] = np.where(empty[:, None, 1], plus, minus)
+        vb.source[np.broadcast_to(empty[:, None, :], vb.source.shape)] = Source.FALLBACK
+    front, side = world["front"], world["side"]
+    front_none, side_none = np.isnan(front).all(axis=(1, 2)), np.isnan(side).all(axis=(1, 2))
+    both = front_none & side_none
+    for index in np.flatnonzero(both):
+        warnings.append(
+            f"part {skeletons.names[index]!r}: no boundary found in either view; built with a default radius"
+        )
+    default = tolerances.fallback_radius * skeletons.lengths[:, None, None]
+    # a view with nothing takes the other view's mean
+    front_mean, side_mean = _finite_mean(front), _finite_mean(side)
+    world["front"] = np.where(both[:, None, None], default, np.where(front_none[:, None, None], side_mean, front))
+    world["side"] = np.where(both[:, None, None], default, np.where(side_none[:, None, None], front_mean, side))
+    for view in VIEW_NAMES:
+        vb = boundaries[view]
+        fallback = np.isnan(vb.distance) & (vb.source != Source.INTERPOLATED) & (vb.source != Source.OCCLUDED)
+        vb.source[fallback] = Source.FALLBACK
     e1 = skeletons.m_front
     e2 = cross(skeletons.tangents, e1)
     radii = quadrant_radii(world["front"], world["side"], e1, e2, skeletons.m_side)
     floor = tolerances.min_radius_px / cameras.front.pixels_per_unit
     return np.maximum(radii, floor), warnings
+
+
+def _finite_mean(values: np.ndarray) -> np.ndarray:
+    """(c, 1, 1) mean of each part's finite values in (c, s, 2) ``values`` (NaN for a part with none)."""
+    finite = np.isfinite(values)
+    count = finite.sum(axis=(1, 2), keepdims=True)
+    total = np.where(finite, values, 0.0).sum(axis=(1, 2), keepdims=True)
+    return np.where(count > 0, total / np.maximum(count, 1), np.nan)
 
 
 def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, resolution: Resolution):
