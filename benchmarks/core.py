@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import trimesh
-from report import machine, median_ms, write_section  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+from report import machine, median_ms, paired_median_ms, write_section  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 from shapely.geometry import Polygon
 
 from ortho_widgets import reconstruct
@@ -36,10 +36,12 @@ def main() -> None:
     resolution = Resolution()
     doc = sample_document()
     n_parts = len(doc.parts)
-    base = median_ms(lambda: reconstruct(doc, refine=False), repeat=50)
-    refined = median_ms(lambda: reconstruct(doc, refine=True), repeat=50)
-    one = median_ms(lambda: reconstruct(doc, parts=["torso"], refine=False), repeat=100)
-    sweep = median_ms(sweep_polygon_peer(doc, resolution), repeat=30)
+    # each comparison is timed alternately (the ratio is fair even when the shared machine's speed drifts)
+    base, sweep = paired_median_ms(lambda: reconstruct(doc, refine=False), sweep_polygon_peer(doc, resolution))
+    refined, base_again = paired_median_ms(
+        lambda: reconstruct(doc, refine=True), lambda: reconstruct(doc, refine=False)
+    )
+    one = median_ms(lambda: reconstruct(doc, parts=["torso"], refine=False), repeat=200)
     drawing = draw_views(sample_truth(), size=(1024, 1024)).front
     pencil = draw_views(sample_truth(), size=(1024, 1024), style="pencil").front
     edges = median_ms(lambda: extract_edges(drawing), repeat=30)
@@ -57,8 +59,8 @@ def main() -> None:
             "full reconstruction, with refinement",
             f"{n_parts} parts",
             refined,
-            f"<= {TARGETS['refine_vs_base']:.0f}x base ({refined / base:.2f}x)",
-            refined <= TARGETS["refine_vs_base"] * base,
+            f"<= {TARGETS['refine_vs_base']:.0f}x base ({refined / base_again:.2f}x)",
+            refined <= TARGETS["refine_vs_base"] * base_again,
         ),
         ("one part alone (torso)", "1 part", one, f"< {TARGETS['part_ms']:.0f} ms", one < TARGETS["part_ms"]),
         (

@@ -29,6 +29,19 @@ def median_ms(function, *, repeat: int = 30, warmup: int = 3) -> float:
     return statistics.median(times_ms(function, repeat=repeat, warmup=warmup))
 
 
+def paired_median_ms(first, second, *, repeat: int = 50, warmup: int = 3) -> tuple:
+    """Medians (ms) of two functions timed alternately, so that a change in the machine's speed during the run
+    (a shared host) affects both alike and their ratio stays fair."""
+    for _ in range(warmup):
+        first()
+        second()
+    a, b = [], []
+    for _ in range(repeat):
+        a += times_ms(first, repeat=1, warmup=0)
+        b += times_ms(second, repeat=1, warmup=0)
+    return statistics.median(a), statistics.median(b)
+
+
 def best_ms(function, *, repeat: int = 9) -> float:
     """The fastest of ``repeat`` calls in milliseconds (after one warm-up): the least disturbed by other load."""
     return min(times_ms(function, repeat=repeat, warmup=1))

@@ -14,7 +14,7 @@ from functools import cached_property
 import numpy as np
 import trimesh
 
-from .base_mesh.boundaries import EdgeField, Source, ViewBoundaries, fill_missing, search_view, view_rays
+from .base_mesh.boundaries import EdgeField, Source, ViewBoundaries, fill_missing, search_views, view_rays
 from .base_mesh.cross_sections import quadrant_radii, ring_offsets
 from .base_mesh.skeletons import Skeletons, sample_skeletons, skeletons_from_geometry
 from .base_mesh.sweep import tube_faces, tube_vertices
@@ -106,6 +106,21 @@ def edge_field(pixels: np.ndarray) -> EdgeField:
     return cached[1]
 
 
+_JOINED: dict[tuple, tuple] = {}
+
+
+def joined_fields(fields: dict):
+    """``EdgeField.side_by_side`` of a document's view fields, made once per pair of fields."""
+    key = tuple(id(f) for f in fields.values())
+    cached = _JOINED.get(key)
+    if cached is None or any(a is not b for a, b in zip(cached[0], fields.values(), strict=True)):
+        if len(_JOINED) >= 16:
+            _JOINED.pop(next(iter(_JOINED)))
+        cached = (tuple(fields.values()), EdgeField.side_by_side(list(fields.values())))
+        _JOINED[key] = cached
+    return cached[1]
+
+
 def view_fields(doc) -> dict:
     """view name -> :class:`EdgeField` of its drawing."""
     return {name: edge_field(doc.views[name].pixels) for name in VIEW_NAMES}
@@ -152,10 +167,13 @@ def reconstruct(
     now = time.perf_counter()
     timings["skeletons"], clock = (now - clock) * 1e3, now
 
-    boundaries = {
-        view: search_view(fields[view], cameras[view], skeletons.positions, getattr(skeletons, f"m_{view}"))
-        for view in VIEW_NAMES
-    }
+    boundaries = search_views(
+        fields,
+        cameras,
+        skeletons.positions,
+        {view: getattr(skeletons, f"m_{view}") for view in VIEW_NAMES},
+        joined=joined_fields(fields),
+    )
     if refine:
         from .refinement import refine_boundaries
 

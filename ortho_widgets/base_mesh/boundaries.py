@@ -44,6 +44,26 @@ class EdgeField:
     def shape(self) -> tuple[int, int]:
         return self.mask.shape
 
+    @classmethod
+    def side_by_side(cls, fields) -> tuple[EdgeField, np.ndarray]:
+        """Several fields in one, left to right (padded to the tallest), so that one march serves them all.
+
+        Returns the joined field and (k, 3) windows: each field's columns ``[x0, x1)`` and height in it.
+        """
+        height = max(f.shape[0] for f in fields)
+        widths = np.array([f.shape[1] for f in fields])
+        x0 = np.concatenate(([0], np.cumsum(widths)[:-1]))
+
+        def pad(image, value):
+            return np.pad(image, ((0, height - image.shape[0]), (0, 0)), constant_values=value)
+
+        joined = cls(
+            np.ascontiguousarray(np.hstack([pad(f.mask, False) for f in fields])),
+            np.ascontiguousarray(np.hstack([pad(f.distance, 0.0) for f in fields])),
+        )
+        windows = np.column_stack((x0, x0 + widths, [f.shape[0] for f in fields])).astype(np.float64)
+        return joined, windows
+
 
 #: a ray stops marching once it is this close (pixels) to a line pixel
 _NEAR = 1.5
@@ -57,17 +77,26 @@ _LOOKAHEAD = 8
 _FINE = 0.5
 
 
-def _lookup(image: np.ndarray, points: np.ndarray):
-    """Values of ``image`` at the pixels under (..., 2) points, and whether each point is inside."""
+def _lookup(image: np.ndarray, points: np.ndarray, window=None):
+    """Values of ``image`` at the pixels under (r, ..., 2) points, and whether each point is inside.
+
+    ``window`` (r, 3) float: per ray, the columns ``[x0, x1)`` and the height its own view has in
+    ``image`` (several views side by side, :meth:`EdgeField.side_by_side`); None: the whole image.
+    """
     h, w = image.shape
     col = np.floor(points[..., 0]).astype(np.intp)
     row = np.floor(points[..., 1]).astype(np.intp)
-    inside = (col >= 0) & (col < w) & (row >= 0) & (row < h)
+    if window is None:
+        inside = (col >= 0) & (col < w) & (row >= 0) & (row < h)
+    else:
+        shape = (len(window),) + (1,) * (col.ndim - 1)
+        x0, x1, height = (window[:, i].reshape(shape) for i in range(3))
+        inside = (col >= x0) & (col < x1) & (row >= 0) & (row < height)
     flat = np.where(inside, row * w + col, 0)
     return image.ravel()[flat], inside
 
 
-def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0) -> np.ndarray:
+def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0, *, window=None) -> np.ndarray:
     """Distance along each ray to the centre of the first line it crosses (Eq. 3).
 
     Parameters
@@ -77,6 +106,7 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0) -> n
     directions : (r, 2) float, unit pixel directions
     reach : float or (r,) float, the farthest distance searched (pixels)
     start : float or (r,) float, distance along the ray where the search starts
+    window : (r, 3) float or None, each ray's own view inside ``field`` (see :func:`_lookup`)
 
     Returns
     -------
@@ -91,16 +121,17 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0) -> n
     reach = np.broadcast_to(np.asarray(reach, dtype=np.float64), (n,))
     travelled = np.array(np.broadcast_to(np.asarray(start, dtype=np.float64), (n,)))
     near = np.full(n, np.nan)
-    on_line, _ = _lookup(field.mask, origins + travelled[:, None] * directions)
+    window = np.array([[0.0, field.shape[1], field.shape[0]]]).repeat(n, 0) if window is None else window
+    on_line, _ = _lookup(field.mask, origins + travelled[:, None] * directions, window)
     active = np.flatnonzero(~on_line & (travelled <= reach))
     # compacted copies of the unfinished rays, so each pass touches only them
-    o, d, r, along = origins[active], directions[active], reach[active], travelled[active]
+    o, d, r, along, win = origins[active], directions[active], reach[active], travelled[active], window[active]
     ahead = np.arange(_LOOKAHEAD, dtype=np.float64)
     while active.size:
         # each pass probes a few points one pixel apart (a ray grazing a line still moves fast),
         # then jumps by the clearance at the last one (sphere tracing: never over a line)
         positions = along[:, None] + ahead[None, :]
-        clearance, inside = _lookup(field.distance, o[:, None] + positions[..., None] * d[:, None])
+        clearance, inside = _lookup(field.distance, o[:, None] + positions[..., None] * d[:, None], win)
         near_line = inside & (clearance <= _NEAR) & (positions <= r[:, None])
         stop = near_line | ~inside | (positions > r[:, None])
         stopped = stop.any(axis=1)
@@ -110,15 +141,17 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0) -> n
         near[active[arrived]] = positions[rows[arrived], first[arrived]]
         along = positions[:, -1] + np.maximum(clearance[:, -1] - (_NEAR - 0.5), _MIN_STEP)
         keep = ~stopped
-        active, o, d, r, along = active[keep], o[keep], d[keep], r[keep], along[keep]
-    result = _line_centres(field, origins, directions, near)
+        active, o, d, r, along, win = active[keep], o[keep], d[keep], r[keep], along[keep], win[keep]
+    result = _line_centres(field, origins, directions, near, window)
     inked = np.flatnonzero(on_line & (travelled <= reach))
     if inked.size:
-        result[inked] = _filled_runs(field, origins[inked], directions[inked], travelled[inked], reach[inked])
+        result[inked] = _filled_runs(
+            field, origins[inked], directions[inked], travelled[inked], reach[inked], window[inked]
+        )
     return result
 
 
-def _filled_runs(field: EdgeField, origins, directions, start, reach) -> np.ndarray:
+def _filled_runs(field: EdgeField, origins, directions, start, reach, window) -> np.ndarray:
     """For rays that start on ink: the end of the ink if it is a filled area, else NaN.
 
     A skeleton sample inside a filled (scribbled, inked) area reaches the area's outline. One on a thin
@@ -135,14 +168,15 @@ def _filled_runs(field: EdgeField, origins, directions, start, reach) -> np.ndar
             + start[:, None, None] * directions[:, None]
             + sign * offsets[None, :, None] * across[:, None]
         )
-        inked, inside = _lookup(field.mask, points)
+        inked, inside = _lookup(field.mask, points, window)
         filled &= (inked & inside).all(axis=1)
     run_end = start.copy()
     steps = _FINE * np.arange(1, 129)
     active = np.flatnonzero(filled)
     while active.size:  # 64 pixels of every unfinished ray per pass
         along = run_end[active, None] + steps[None, :]
-        inked, inside = _lookup(field.mask, origins[active, None] + along[..., None] * directions[active, None])
+        points = origins[active, None] + along[..., None] * directions[active, None]
+        inked, inside = _lookup(field.mask, points, window[active])
         left = ~(inked & inside & (along <= reach[active, None]))
         ended = left.any(axis=1)
         run_end[active] = np.where(ended, along[np.arange(len(active)), np.argmax(left, axis=1)], along[:, -1])
@@ -150,7 +184,7 @@ def _filled_runs(field: EdgeField, origins, directions, start, reach) -> np.ndar
     return np.where(filled, run_end, np.nan)
 
 
-def _line_centres(field: EdgeField, origins, directions, near) -> np.ndarray:
+def _line_centres(field: EdgeField, origins, directions, near, window) -> np.ndarray:
     """Refine rays that arrived near a line to the centre of that line's run of mask pixels."""
     found = np.flatnonzero(~np.isnan(near))
     result = np.full(len(origins), np.nan)
@@ -159,7 +193,7 @@ def _line_centres(field: EdgeField, origins, directions, near) -> np.ndarray:
     offsets = np.arange(-_NEAR - 1.0, _MAX_LINE + _NEAR, _FINE)
     along = np.maximum(near[found, None] + offsets[None, :], 0.0)  # (f, k)
     points = origins[found, None, :] + along[..., None] * directions[found, None, :]
-    on_line, inside = _lookup(field.mask, points)
+    on_line, inside = _lookup(field.mask, points, window[found])
     on_line &= inside
     hit = on_line.any(axis=1)
     first = np.argmax(on_line, axis=1)
@@ -316,20 +350,50 @@ def view_rays(camera, positions: np.ndarray, measured: np.ndarray):
     return origins, pixel_dirs / np.maximum(scale, 1e-12)[..., None], scale
 
 
-def search_view(field: EdgeField, camera, positions, measured, *, reach=None) -> ViewBoundaries:
-    """Eq. 3 in one view for every skeleton sample of every part, on both sides of the skeleton.
+def search_views(fields: dict, cameras, positions, measured: dict, *, joined=None) -> dict:
+    """Eq. 3 in every view for every skeleton sample of every part, on both sides of the skeleton, in one
+    march (the views' fields side by side). Each ray's reach is its image's diagonal.
 
-    ``reach`` (pixels) defaults to the image diagonal.
+    Parameters
+    ----------
+    fields : view name -> :class:`EdgeField`
+    cameras : view name -> camera (a :class:`~ortho_widgets.geometry.cameras.StereoPair`)
+    positions : (c, s, 3) float, skeleton samples
+    measured : view name -> (c, s, 3) unit section directions that view measures
+    joined : ``EdgeField.side_by_side`` of the fields in ``fields``' order, if already made
+
+    Returns
+    -------
+    view name -> :class:`ViewBoundaries`
     """
-    origins, directions, scale = view_rays(camera, positions, measured)
-    c, s = origins.shape[:2]
-    if reach is None:
-        reach = float(np.hypot(*field.shape))
-    o = np.repeat(origins.reshape(-1, 1, 2), 2, axis=1).reshape(-1, 2)
-    d = (directions.reshape(-1, 1, 2) * np.array([1.0, -1.0])[None, :, None]).reshape(-1, 2)
-    distance = march_to_edges(field, o, d, reach).reshape(c, s, 2)
-    source = np.where(np.isnan(distance), Source.INTERPOLATED, Source.EDGE).astype(np.int8)
-    return ViewBoundaries(origins, directions, scale, distance, source)
+    names = list(fields)
+    joined, windows = EdgeField.side_by_side([fields[n] for n in names]) if joined is None else joined
+    rays, origins_all, directions_all, windows_all, reach_all = {}, [], [], [], []
+    for k, name in enumerate(names):
+        origins, directions, scale = view_rays(cameras[name], positions, measured[name])
+        rays[name] = (origins, directions, scale)
+        o = np.repeat(origins.reshape(-1, 1, 2), 2, axis=1).reshape(-1, 2) + [windows[k, 0], 0.0]
+        d = (directions.reshape(-1, 1, 2) * np.array([1.0, -1.0])[None, :, None]).reshape(-1, 2)
+        origins_all.append(o)
+        directions_all.append(d)
+        windows_all.append(np.repeat(windows[k : k + 1], len(o), axis=0))
+        reach_all.append(np.full(len(o), float(np.hypot(*fields[name].shape))))
+    distance = march_to_edges(
+        joined,
+        np.concatenate(origins_all),
+        np.concatenate(directions_all),
+        np.concatenate(reach_all),
+        window=np.concatenate(windows_all),
+    )
+    result, offset = {}, 0
+    c, s = positions.shape[:2]
+    for name in names:
+        origins, directions, scale = rays[name]
+        d = distance[offset : offset + 2 * c * s].reshape(c, s, 2)
+        offset += 2 * c * s
+        source = np.where(np.isnan(d), Source.INTERPOLATED, Source.EDGE).astype(np.int8)
+        result[name] = ViewBoundaries(origins, directions, scale, d, source)
+    return result
 
 
 def fill_missing(distance: np.ndarray, t: np.ndarray):

@@ -1,6 +1,6 @@
 """The refined boundary search of one view: Eq. 3 again, with marks, regions and occlusion, then additions.
 
-The base mesh's search (:func:`~ortho_widgets.base_mesh.boundaries.search_view`, the paper's Eq. 3)
+The base mesh's search (:func:`~ortho_widgets.base_mesh.boundaries.search_views`, the paper's Eq. 3)
 stops every ray at the first line it crosses. Here, part by part, from the part nearest to the camera
 to the farthest:
 
