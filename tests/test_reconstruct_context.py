@@ -21,7 +21,8 @@ def test_each_part_alone_with_context_equals_the_full_run(doc, full):
     for name in doc.part_names:
         alone = reconstruct(doc, samples=24, ring=16, parts=[name], context=full)
         assert list(alone.parts) == [name]
-        np.testing.assert_array_equal(alone.parts[name].vertices, full.parts[name].vertices)
+        # equal up to round-off: a batch of one part and a batch of eight group the arithmetic differently
+        np.testing.assert_allclose(alone.parts[name].vertices, full.parts[name].vertices, rtol=0, atol=1e-12)
         for view in ("front", "side"):
             np.testing.assert_array_equal(alone.geometry[name].sources[view], full.geometry[name].sources[view])
 

@@ -8,7 +8,7 @@ import numpy as np
 
 from ..config import TOLERANCES, Resolution, Tolerances
 from ..geometry.cameras import StereoPair
-from ..geometry.curves import SkeletonCurve, remove_coincident, rotation_minimizing_frames
+from ..geometry.curves import SkeletonCurves, remove_coincident, rotation_minimizing_frames
 from .cross_sections import pole_directions
 
 
@@ -86,6 +86,17 @@ def skeletons_from_geometry(parts, geometries, cameras: StereoPair, t: np.ndarra
     )
 
 
+def _all_key_points(parts, cameras: StereoPair) -> list:
+    """Every part's (n_i, 3) world key points, triangulated in one call."""
+    if not parts:
+        return []
+    counts = [len(part.alignment["front"]) for part in parts]
+    front = np.concatenate([part.alignment["front"] for part in parts])
+    side = np.concatenate([part.alignment["side"] for part in parts])
+    points, _ = cameras.triangulate(front, side)
+    return np.split(points, np.cumsum(counts)[:-1])
+
+
 def part_key_points(part, cameras: StereoPair) -> np.ndarray:
     """(n, 3) world key points of a part: X from the front view, Z from the side, Y their mean."""
     points, _ = cameras.triangulate(part.alignment["front"], part.alignment["side"])
@@ -102,9 +113,10 @@ def sample_skeletons(
     """
     t = np.linspace(0.0, 1.0, resolution.samples)
     tolerance = tolerances.coincident_px / cameras.front.pixels_per_unit
-    names, key_points, positions, tangents, lengths, warnings = [], [], [], [], [], []
-    for part in parts:
-        points = part_key_points(part, cameras)
+    names = [part.name for part in parts]
+    key_points = _all_key_points(parts, cameras)
+    point_sets, warnings = [], []
+    for part, points in zip(parts, key_points, strict=True):
         distinct = remove_coincident(points, tolerance)
         if len(distinct) < 2:
             half = 10.0 / cameras.front.pixels_per_unit
@@ -112,15 +124,14 @@ def sample_skeletons(
             warnings.append(f"part {part.name!r}: its key points coincide; built around a short vertical skeleton")
         elif len(distinct) < len(points):
             warnings.append(f"part {part.name!r}: {len(points) - len(distinct)} coincident key point(s) ignored")
-        curve = SkeletonCurve(distinct)
-        p, tangent = curve.evaluate(t)
-        names.append(part.name)
-        key_points.append(points)
-        positions.append(p)
-        tangents.append(tangent)
-        lengths.append(curve.length)
-    positions = np.array(positions).reshape(len(names), len(t), 3)
-    tangents = np.array(tangents).reshape(len(names), len(t), 3)
+        point_sets.append(distinct)
+    if point_sets:
+        curves = SkeletonCurves(point_sets)
+        positions, tangents = curves.evaluate(t)
+        lengths = curves.lengths
+    else:
+        positions = tangents = np.zeros((0, len(t), 3))
+        lengths = np.zeros(0)
     m_front, m_side = pole_directions(tangents)
     if len(names):
         normals, binormals = rotation_minimizing_frames(tangents, m_front[:, 0])
@@ -136,6 +147,6 @@ def sample_skeletons(
         binormals,
         m_front,
         m_side,
-        np.array(lengths, dtype=np.float64),
+        np.asarray(lengths, dtype=np.float64),
         warnings,
     )

@@ -38,72 +38,122 @@ def catmull_rom_tangents(points: np.ndarray, knots: np.ndarray) -> np.ndarray:
     return tangents
 
 
-def hermite(points: np.ndarray, tangents: np.ndarray, knots: np.ndarray, u: np.ndarray):
-    """Evaluate the piecewise cubic Hermite curve and its derivative.
+def hermite_segments(p0, p1, m0, m1, h, s):
+    """The cubic Hermite basis on segments: positions and derivatives at local parameters ``s``.
 
     Parameters
     ----------
-    points, tangents : (n, d) float, key points and their tangents (per unit of ``knots``)
-    knots : (n,) increasing float
-    u : (m,) float in [knots[0], knots[-1]]
+    p0, p1 : (m, d) float, each sample's segment ends
+    m0, m1 : (m, d) float, the end tangents scaled to the segment (tangent per knot unit times ``h``)
+    h : (m,) float, the segments' knot spans
+    s : (m,) float in [0, 1]
 
     Returns
     -------
-    position, derivative : (m, d) float
+    position, derivative : (m, d) float (the derivative per knot unit)
     """
-    segment = np.clip(np.searchsorted(knots, u, side="right") - 1, 0, len(knots) - 2)
-    h = (knots[segment + 1] - knots[segment])[:, None]
-    s = (u[:, None] - knots[segment][:, None]) / h
+    s = s[:, None]
     s2, s3 = s * s, s * s * s
-    p0, p1 = points[segment], points[segment + 1]
-    m0, m1 = tangents[segment] * h, tangents[segment + 1] * h
     position = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1
     derivative = (
         (6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * m1
-    ) / h
+    ) / h[:, None]
     return position, derivative
 
 
+class SkeletonCurves:
+    """The skeletons s(t), t in [0, 1] by arc length, of several parts: Catmull-Rom curves through their key
+    points, tabulated and evaluated together (one vectorised pass for all parts).
+
+    Parameters
+    ----------
+    point_sets : c arrays of (n_i, d) float, n_i >= 2 distinct consecutive key points each (world units)
+    """
+
+    #: dense evaluations per key-point segment used to tabulate arc length
+    DENSITY = 24
+
+    def __init__(self, point_sets) -> None:
+        sets = [np.asarray(points, dtype=np.float64) for points in point_sets]
+        starts, ends, out, into, spans = [], [], [], [], []
+        for points in sets:
+            if points.ndim != 2 or len(points) < 2:
+                raise ValueError(f"a skeleton needs (n >= 2, d) key points, got shape {points.shape}")
+            chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
+            if np.any(chords <= 0):
+                raise ValueError("consecutive key points coincide; drop them with remove_coincident() first")
+            tangents = catmull_rom_tangents(points, np.concatenate(([0.0], np.cumsum(chords))))
+            starts.append(points[:-1])
+            ends.append(points[1:])
+            out.append(tangents[:-1] * chords[:, None])
+            into.append(tangents[1:] * chords[:, None])
+            spans.append(chords)
+        self.segments = np.array([len(points) - 1 for points in sets])  # (c,) per curve
+        self._first = np.concatenate(([0], np.cumsum(self.segments)[:-1]))
+        self._p0, self._p1 = np.concatenate(starts), np.concatenate(ends)
+        self._m0, self._m1, self._h = np.concatenate(out), np.concatenate(into), np.concatenate(spans)
+        # arc length, tabulated DENSITY times per segment
+        n_seg = len(self._h)
+        local = np.linspace(0.0, 1.0, self.DENSITY + 1)
+        index = np.repeat(np.arange(n_seg), len(local))
+        dense, _ = hermite_segments(
+            self._p0[index], self._p1[index], self._m0[index], self._m1[index], self._h[index], np.tile(local, n_seg)
+        )
+        steps = np.linalg.norm(np.diff(dense.reshape(n_seg, len(local), -1), axis=1), axis=-1)  # (segments, D)
+        within = np.concatenate((np.zeros((n_seg, 1)), np.cumsum(steps, axis=1)), axis=1)
+        curve = np.repeat(np.arange(len(sets)), self.segments)
+        before = np.cumsum(within[:, -1]) - within[:, -1]
+        arc = (before - before[self._first][curve])[:, None] + within  # (segments, D + 1), from each curve's start
+        self.lengths = arc[self._first + self.segments - 1, -1]
+        # one monotone table for every curve: curve index + arc fraction -> segment index + local parameter
+        self._key = (curve[:, None] + arc / self.lengths[curve][:, None] * (1.0 - 1e-12)).ravel()
+        self._parameter = (np.arange(n_seg)[:, None] + local[None, :]).ravel()
+        self._arc = arc
+
+    def __len__(self) -> int:
+        return len(self.segments)
+
+    def evaluate(self, t):
+        """(m,) arc-length fractions -> ((c, m, d) positions, (c, m, d) unit tangents) of every curve."""
+        t = np.asarray(t, dtype=np.float64)
+        c = len(self)
+        query = (np.arange(c)[:, None] + np.clip(t, 0.0, 1.0)[None, :] * (1.0 - 1e-12)).ravel()
+        g = np.interp(query, self._key, self._parameter)
+        curve = np.repeat(np.arange(c), len(t))
+        segment = np.clip(np.floor(g).astype(np.intp), self._first[curve], (self._first + self.segments - 1)[curve])
+        position, derivative = hermite_segments(
+            self._p0[segment], self._p1[segment], self._m0[segment], self._m1[segment], self._h[segment], g - segment
+        )
+        norm = np.linalg.norm(derivative, axis=1, keepdims=True)
+        shape = (c, len(t), position.shape[1])
+        return position.reshape(shape), (derivative / np.maximum(norm, 1e-300)).reshape(shape)
+
+    def key_point_fractions(self, index: int) -> np.ndarray:
+        """(n,) the arc-length fraction t of each key point of curve ``index``."""
+        rows = self._arc[self._first[index] : self._first[index] + self.segments[index]]
+        return np.concatenate(([0.0], rows[:, -1])) / self.lengths[index]
+
+
 class SkeletonCurve:
-    """The skeleton s(t), t in [0, 1] by arc length, of a part: a Catmull-Rom curve through its key points.
+    """One skeleton s(t), t in [0, 1] by arc length: a Catmull-Rom curve through key points.
 
     Parameters
     ----------
     points : (n, 3) float, n >= 2 distinct consecutive key points (world units)
     """
 
-    #: dense evaluations per key-point segment used to tabulate arc length
-    DENSITY = 24
-
     def __init__(self, points) -> None:
-        points = np.asarray(points, dtype=np.float64)
-        if points.ndim != 2 or len(points) < 2:
-            raise ValueError(f"a skeleton needs (n >= 2, d) key points, got shape {points.shape}")
-        chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
-        if np.any(chords <= 0):
-            raise ValueError("consecutive key points coincide; drop them with remove_coincident() first")
-        self.points = points
-        self.knots = np.concatenate(([0.0], np.cumsum(chords)))
-        self.tangents = catmull_rom_tangents(points, self.knots)
-        u = np.linspace(0.0, self.knots[-1], self.DENSITY * (len(points) - 1) + 1)
-        dense, _ = hermite(self.points, self.tangents, self.knots, u)
-        arc = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))))
-        self._u_table, self._arc_table = u, arc
-        self.length = float(arc[-1])
-
-    def parameter(self, t) -> np.ndarray:
-        """(m,) arc-length fractions t in [0, 1] -> (m,) curve parameters u."""
-        return np.interp(np.asarray(t, dtype=np.float64) * self.length, self._arc_table, self._u_table)
+        self._curves = SkeletonCurves([points])
+        self.length = float(self._curves.lengths[0])
 
     def evaluate(self, t):
         """(m,) arc-length fractions -> ((m, 3) positions, (m, 3) unit tangents)."""
-        position, derivative = hermite(self.points, self.tangents, self.knots, self.parameter(t))
-        norm = np.linalg.norm(derivative, axis=1, keepdims=True)
-        return position, derivative / np.maximum(norm, 1e-300)
+        position, tangent = self._curves.evaluate(t)
+        return position[0], tangent[0]
 
     def key_point_fractions(self) -> np.ndarray:
         """(n,) the arc-length fraction t of each key point."""
-        return np.interp(self.knots, self._u_table, self._arc_table) / self.length
+        return self._curves.key_point_fractions(0)
 
 
 def rotation_minimizing_frames(tangents: np.ndarray, first_normal: np.ndarray):
