@@ -20,7 +20,6 @@ from .base_mesh.skeletons import Skeletons, sample_skeletons, skeletons_from_geo
 from .base_mesh.sweep import tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances
 from .geometry.cameras import VIEW_NAMES, StereoPair
-from .geometry.vectors import cross
 
 
 @dataclass
@@ -287,8 +286,7 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         vb = boundaries[view]
         fallback = np.isnan(vb.distance) & (vb.source != Source.INTERPOLATED) & (vb.source != Source.OCCLUDED)
         vb.source[fallback] = Source.FALLBACK
-    e1 = skeletons.m_front
-    e2 = cross(skeletons.tangents, e1)
+    e1, e2 = skeletons.axes
     radii = quadrant_radii(world["front"], world["side"], e1, e2, skeletons.m_side)
     floor = tolerances.min_radius_px / cameras.front.pixels_per_unit
     return np.maximum(radii, floor), warnings
@@ -304,8 +302,7 @@ def _finite_mean(values: np.ndarray) -> np.ndarray:
 
 def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, resolution: Resolution):
     """Sweep each part's sections into a closed mesh; returns (meshes, geometry) dicts by part name."""
-    e1 = skeletons.m_front
-    e2 = cross(skeletons.tangents, e1)
+    e1, e2 = skeletons.axes
     offsets = ring_offsets(skeletons.normals, skeletons.binormals, e1, e2, radii, resolution.ring)
     faces = tube_faces(resolution.samples, resolution.ring)
     points = {view: boundaries[view].points() for view in VIEW_NAMES}

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
 from ..config import TOLERANCES, Resolution, Tolerances
 from ..geometry.cameras import StereoPair
 from ..geometry.curves import SkeletonCurves, remove_coincident, rotation_minimizing_frames
+from ..geometry.vectors import cross
 from .cross_sections import pole_directions
 
 
@@ -38,6 +40,12 @@ class Skeletons:
     m_side: np.ndarray
     lengths: np.ndarray
     warnings: list[str] = field(default_factory=list)
+
+    @cached_property
+    def axes(self) -> tuple[np.ndarray, np.ndarray]:
+        """The sections' ellipse axes: ``(e1, e2)``, (c, s, 3) unit each, ``e1 = m_front``, ``e2 = tangent x e1``
+        (see :mod:`~ortho_widgets.base_mesh.cross_sections`)."""
+        return self.m_front, cross(self.tangents, self.m_front)
 
     def take(self, index) -> Skeletons:
         """The skeletons at positions ``index`` (a sequence of ints), in that order."""

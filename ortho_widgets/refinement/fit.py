@@ -30,7 +30,7 @@ import numpy as np
 
 from ..base_mesh.boundaries import Source, ViewBoundaries
 from ..geometry.cameras import VIEW_NAMES
-from ..geometry.vectors import cross, dot
+from ..geometry.vectors import dot
 from .sections import spline_basis
 from .settings import RefinementSettings
 
@@ -89,8 +89,7 @@ def fit_radii(
     if c == 0:
         return radii.copy()
     basis = spline_basis(s)
-    e1 = skeletons.m_front
-    e2 = cross(skeletons.tangents, e1)
+    e1, e2 = skeletons.axes
     cos, sin = dot(skeletons.m_side, e1), dot(skeletons.m_side, e2)
     a_index, b_index = _quadrant_indices(cos, sin)
     front, side = boundaries["front"], boundaries["side"]
