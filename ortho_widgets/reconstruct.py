@@ -14,7 +14,15 @@ from functools import cached_property
 import numpy as np
 import trimesh
 
-from .base_mesh.boundaries import EdgeField, Source, ViewBoundaries, fill_missing, search_views, view_rays
+from .base_mesh.boundaries import (
+    EdgeField,
+    Source,
+    ViewBoundaries,
+    fill_missing,
+    search_views,
+    searched_sources,
+    view_rays,
+)
 from .base_mesh.cross_sections import quadrant_radii, ring_offsets
 from .base_mesh.skeletons import Skeletons, sample_skeletons, skeletons_from_geometry
 from .base_mesh.sweep import tube_faces, tube_vertices
@@ -35,6 +43,10 @@ class PartGeometry:
     sources : dict view -> (s, 2) int8 :class:`~ortho_widgets.base_mesh.boundaries.Source` codes
     distances : dict view -> (s, 2) float, pixels from the skeleton to the boundary along +m and -m (NaN:
         none found; interpolated)
+    first_hits : dict view -> (s, 2) float, the first lines the rays met (Eq. 3 on the part's own edges,
+        its marks applied; NaN: none): what the refinement starts from, and all that other parts'
+        refinement reads of this part before its own turn
+    first_points : dict view -> (s, 2, 2) pixel positions of those first hits
     """
 
     positions: np.ndarray
@@ -46,6 +58,8 @@ class PartGeometry:
     boundary_points: dict
     sources: dict
     distances: dict
+    first_hits: dict
+    first_points: dict
 
 
 @dataclass
@@ -176,8 +190,10 @@ def reconstruct(
     if refine:
         from .refinement import refine_boundaries
 
-        batch, frozen = _with_context(doc, selected, context, cameras, skeletons, boundaries, fields)
-        warnings += refine_boundaries(doc, batch[0], cameras, fields, batch[1], batch[2], frozen=frozen)
+        batch, frozen, settled = _with_context(doc, selected, context, cameras, skeletons, boundaries)
+        warnings += refine_boundaries(
+            doc, batch[0], cameras, fields, batch[1], batch[2], frozen=frozen, settled=settled
+        )
         if frozen.any():
             own = np.flatnonzero(~frozen)
             skeletons = batch[1].take(own)
@@ -209,11 +225,12 @@ def reconstruct(
     return result
 
 
-def _with_context(doc, selected, context, cameras, skeletons, boundaries, fields):
+def _with_context(doc, selected, context, cameras, skeletons, boundaries):
     """The batch the boundary refinement sees: the selected parts and, from ``context``, every other part.
 
-    Returns ``((parts, skeletons, boundaries), frozen)`` in document order, ``frozen`` (c,) bool marking
-    the parts taken from ``context`` (they hide and twin, and are not searched again).
+    Returns ``((parts, skeletons, boundaries), frozen, settled)`` in document order: ``frozen`` (c,) bool
+    marks the parts taken from ``context``, whose boundaries hold their first hits, and ``settled`` maps
+    each view to their final (distance, source) (c, s, 2) arrays (zeros for the selected parts).
     """
     names = set(skeletons.names)
     others = [
@@ -225,24 +242,27 @@ def _with_context(doc, selected, context, cameras, skeletons, boundaries, fields
         and context.geometry[part.name].positions.shape[0] == len(skeletons.t)
     ]
     if not others:
-        return (selected, skeletons, boundaries), np.zeros(len(selected), bool)
+        return (selected, skeletons, boundaries), np.zeros(len(selected), bool), None
     geometries = [context.geometry[part.name] for part in others]
     kept = skeletons_from_geometry(others, geometries, cameras, skeletons.t)
-    kept_boundaries = {}
-    for view in VIEW_NAMES:
-        origins, directions, scale = view_rays(cameras[view], kept.positions, getattr(kept, f"m_{view}"))
-        distance = np.array([g.distances[view] for g in geometries])
-        source = np.array([g.sources[view] for g in geometries])
-        kept_boundaries[view] = ViewBoundaries(origins, directions, scale, distance, source)
     position = {part.name: i for i, part in enumerate(doc.parts)}
     parts = list(selected) + others
     order = np.argsort([position[part.name] for part in parts], kind="stable")
+    merged_boundaries, settled = {}, {}
+    for view in VIEW_NAMES:
+        origins, directions, scale = view_rays(cameras[view], kept.positions, getattr(kept, f"m_{view}"))
+        first = np.array([g.first_hits[view] for g in geometries])
+        kept_boundaries = ViewBoundaries(origins, directions, scale, first, searched_sources(first))
+        merged_boundaries[view] = ViewBoundaries.concatenate([boundaries[view], kept_boundaries]).take(order)
+        final = np.array([g.distances[view] for g in geometries])
+        final_source = np.array([g.sources[view] for g in geometries])
+        settled[view] = (
+            np.concatenate((np.zeros_like(boundaries[view].distance), final))[order],
+            np.concatenate((np.zeros_like(boundaries[view].source), final_source))[order],
+        )
     merged = Skeletons.concatenate([skeletons, kept]).take(order)
-    merged_boundaries = {
-        view: ViewBoundaries.concatenate([boundaries[view], kept_boundaries[view]]).take(order) for view in VIEW_NAMES
-    }
     frozen = order >= len(selected)
-    return ([parts[i] for i in order], merged, merged_boundaries), frozen
+    return ([parts[i] for i in order], merged, merged_boundaries), frozen, settled
 
 
 def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, tolerances: Tolerances):
@@ -306,6 +326,12 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
     offsets = ring_offsets(skeletons.normals, skeletons.binormals, e1, e2, radii, resolution.ring)
     faces = tube_faces(resolution.samples, resolution.ring)
     points = {view: boundaries[view].points() for view in VIEW_NAMES}
+    # without refinement the first hits are the boundary
+    first = {
+        view: boundaries[view].distance if boundaries[view].first is None else boundaries[view].first
+        for view in VIEW_NAMES
+    }
+    first_points = {view: boundaries[view].points(first[view]) for view in VIEW_NAMES}
     meshes, geometry = {}, {}
     for index, name in enumerate(skeletons.names):
         vertices = tube_vertices(skeletons.positions[index], offsets[index])
@@ -320,5 +346,7 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
             {view: points[view][index] for view in VIEW_NAMES},
             {view: boundaries[view].source[index] for view in VIEW_NAMES},
             {view: boundaries[view].distance[index] for view in VIEW_NAMES},
+            {view: first[view][index] for view in VIEW_NAMES},
+            {view: first_points[view][index] for view in VIEW_NAMES},
         )
     return meshes, geometry

@@ -6,7 +6,7 @@ import trimesh
 from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, arc, cameras, document_for, elliptic_tube
 
 from ortho_widgets import Document, reconstruct
-from ortho_widgets.base_mesh.boundaries import EdgeField, march_to_edges, ray_polyline_hits
+from ortho_widgets.base_mesh.boundaries import EdgeField, march_to_edges, ray_polyline_hits, view_rays
 from ortho_widgets.document import Part
 from ortho_widgets.geometry.raster import iou, mesh_silhouette
 
@@ -134,6 +134,19 @@ def test_resolution_is_a_keyword_and_is_checked():
     assert len(reconstruct(doc, samples=10, ring=8).parts["part"].vertices) == 82
     with pytest.raises(ValueError, match="samples"):
         reconstruct(doc, samples=1)
+
+
+def test_rays_of_a_skeleton_on_a_pixel_corner_do_not_depend_on_round_off():
+    # a part seen end-on whose skeleton projects onto a whole pixel: the march reads floor(x), so the
+    # round-off by which two batches differ in its samples must not reach the rays
+    camera = cameras().front
+    on_corner = np.array([[[0.25, 0.5, 0.0], [0.25, 0.5, -1.0]]])  # pixel (ORIGIN + 0.25 k, ...), whole
+    nudged = on_corner + np.array([-1e-14, 1e-14, 0.0])
+    measured = np.broadcast_to([1.0, 0.0, 0.0], on_corner.shape)
+    exact, near = view_rays(camera, on_corner, measured), view_rays(camera, nudged, measured)
+    assert np.all(exact[0] == np.round(exact[0]))
+    for a, b in zip(exact, near, strict=True):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_march_finds_the_centre_of_the_line_it_crosses():

@@ -1,10 +1,17 @@
 """One part reconstructed alone, with the others as context, comes out as in a full reconstruction."""
 
+from __future__ import annotations
+
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from ortho_widgets import reconstruct
+from ortho_widgets import Document, reconstruct
 from ortho_widgets.data import sample_document
+
+DATA = Path(__file__).parent / "data"
+CASES = sorted((Path(__file__).parent.parent / "benchmarks" / "cases").glob("*/doc_refined.json"))
 
 
 @pytest.fixture(scope="module")
@@ -17,14 +24,37 @@ def full(doc):
     return reconstruct(doc, samples=24, ring=16)
 
 
-def test_each_part_alone_with_context_equals_the_full_run(doc, full):
+def assert_each_part_alone_equals(doc, full, **resolution):
     for name in doc.part_names:
-        alone = reconstruct(doc, samples=24, ring=16, parts=[name], context=full)
+        alone = reconstruct(doc, parts=[name], context=full, **resolution)
         assert list(alone.parts) == [name]
         # equal up to round-off: a batch of one part and a batch of eight group the arithmetic differently
-        np.testing.assert_allclose(alone.parts[name].vertices, full.parts[name].vertices, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(
+            alone.parts[name].vertices, full.parts[name].vertices, rtol=0, atol=1e-12, err_msg=name
+        )
         for view in ("front", "side"):
             np.testing.assert_array_equal(alone.geometry[name].sources[view], full.geometry[name].sources[view])
+
+
+def test_each_part_alone_with_context_equals_the_full_run(doc, full):
+    assert_each_part_alone_equals(doc, full, samples=24, ring=16)
+
+
+@pytest.mark.parametrize("path", CASES, ids=lambda path: path.parent.name)
+def test_each_part_of_an_annotated_case_alone_equals_the_full_run(path):
+    # ten characters with addition and erosion strokes and marks: parts hidden behind parts refined
+    # later, parts seen end-on on a whole pixel, limbs that twin
+    case = Document.load(path)
+    assert_each_part_alone_equals(case, reconstruct(case, samples=24, ring=16), samples=24, ring=16)
+
+
+def test_parts_copied_and_mirrored_come_out_alone_as_together():
+    # thirteen parts left by a random run of edits (tests/test_model.py): copies of parts with the same
+    # strokes lie at one depth and on each other's silhouettes, so round-off in a batch of one must
+    # neither reorder them nor uncover one; a part refined later than another still hides it
+    crowd = Document.load(DATA / "duplicated_parts.json")
+    assert len(crowd.parts) == 13
+    assert_each_part_alone_equals(crowd, reconstruct(crowd, samples=8, ring=8), samples=8, ring=8)
 
 
 def test_without_context_the_torso_is_not_the_full_runs(doc, full):

@@ -295,6 +295,8 @@ class ViewBoundaries:
     hidden : (c, s, 2, 2) float or None, for samples hidden behind nearer parts (``Source.OCCLUDED``):
         pixels along the ray to the first and the last occluder line it met (NaN elsewhere, and where
         the skeleton sample itself is covered); set by the refinement
+    first : (c, s, 2) float or None, the first hits the refinement started from (Eq. 3 on each part's
+        own edges, its marks applied); set by the refinement
     """
 
     origins: np.ndarray
@@ -303,11 +305,14 @@ class ViewBoundaries:
     distance: np.ndarray
     source: np.ndarray
     hidden: np.ndarray | None = None
+    first: np.ndarray | None = None
 
-    def points(self) -> np.ndarray:
-        """(c, s, 2, 2) pixel positions of the boundary samples (+m side, -m side)."""
+    def points(self, distance=None) -> np.ndarray:
+        """(c, s, 2, 2) pixel positions of the boundary samples (+m side, -m side), or of the (c, s, 2)
+        ``distance`` along the same rays."""
+        distance = self.distance if distance is None else distance
         sign = np.array([1.0, -1.0])[None, None, :, None]
-        return self.origins[:, :, None, :] + sign * self.distance[..., None] * self.directions[:, :, None, :]
+        return self.origins[:, :, None, :] + sign * distance[..., None] * self.directions[:, :, None, :]
 
     def world(self) -> np.ndarray:
         """(c, s, 2) float, the distances in world units."""
@@ -316,18 +321,23 @@ class ViewBoundaries:
     def take(self, index) -> ViewBoundaries:
         """The rows of the parts at positions ``index`` (a sequence of ints), in that order."""
         index = list(index)
-        hidden = None if self.hidden is None else self.hidden[index]
-        return ViewBoundaries(*(getattr(self, name)[index] for name in _ROWS), hidden)
+        hidden, first = (None if a is None else a[index] for a in (self.hidden, self.first))
+        return ViewBoundaries(*(getattr(self, name)[index] for name in _ROWS), hidden, first)
 
     @classmethod
     def concatenate(cls, pieces) -> ViewBoundaries:
-        """One view's boundaries of several groups of parts, one after the other (``hidden`` is dropped)."""
+        """One view's boundaries of several groups of parts, one after the other (``hidden`` and ``first``
+        are dropped)."""
         pieces = list(pieces)
         return cls(*(np.concatenate([getattr(p, name) for p in pieces]) for name in _ROWS))
 
 
 #: the ViewBoundaries fields with one row per part, in constructor order
 _ROWS = ("origins", "directions", "pixels_per_unit", "distance", "source")
+
+
+#: ray origins (pixels) and directions are rounded to this many decimals (see :func:`view_rays`)
+_RAY_DECIMALS = 6
 
 
 def view_rays(camera, positions: np.ndarray, measured: np.ndarray):
@@ -347,7 +357,10 @@ def view_rays(camera, positions: np.ndarray, measured: np.ndarray):
     origins = camera.project(positions.reshape(-1, 3)).reshape(*shape, 2)
     pixel_dirs = camera.directions_to_pixels(measured.reshape(-1, 3)).reshape(*shape, 2)
     scale = np.linalg.norm(pixel_dirs, axis=-1)
-    return origins, pixel_dirs / np.maximum(scale, 1e-12)[..., None], scale
+    directions = pixel_dirs / np.maximum(scale, 1e-12)[..., None]
+    # the march reads pixels: a skeleton on a pixel corner (a part seen end-on at a whole pixel) must give
+    # the same hits however its batch rounded it, so rays start on a grid far finer than a pixel
+    return np.round(origins, _RAY_DECIMALS), np.round(directions, _RAY_DECIMALS), scale
 
 
 def search_views(fields: dict, cameras, positions, measured: dict, *, joined=None) -> dict:
@@ -391,9 +404,13 @@ def search_views(fields: dict, cameras, positions, measured: dict, *, joined=Non
         origins, directions, scale = rays[name]
         d = distance[offset : offset + 2 * c * s].reshape(c, s, 2)
         offset += 2 * c * s
-        source = np.where(np.isnan(d), Source.INTERPOLATED, Source.EDGE).astype(np.int8)
-        result[name] = ViewBoundaries(origins, directions, scale, d, source)
+        result[name] = ViewBoundaries(origins, directions, scale, d, searched_sources(d))
     return result
+
+
+def searched_sources(distance: np.ndarray) -> np.ndarray:
+    """int8 :class:`Source` codes of Eq. 3's hits ``distance``: EDGE where one was found, else INTERPOLATED."""
+    return np.where(np.isnan(distance), Source.INTERPOLATED, Source.EDGE).astype(np.int8)
 
 
 def fill_missing(distance: np.ndarray, t: np.ndarray):

@@ -27,6 +27,7 @@ from ..document import Document, DocumentError, Part, ViewSpec
 from ..document._fields import per_view
 from ..geometry.cameras import VIEW_NAMES
 from ..reconstruct import Reconstruction, concatenate, edge_field, reconstruct
+from ..refinement.settings import SETTINGS
 from . import edits
 from .edits import STROKE_LISTS
 from .history import History
@@ -37,9 +38,11 @@ TOOLS = ("alignment", "edge", "background", "addition", "erosion", "edit", "eras
 STROKE_KINDS = tuple(STROKE_LISTS)
 #: an error message lists at most this many of a document's problems
 MAX_PROBLEMS = 3
-#: two footprints closer than this (pixels) count as overlapping when deciding which parts to re-run: twice
-#: the refinement's outline tolerance (2.5 px, added to both boxes) and slack for its boundaries moving
-OVERLAP_MARGIN_PX = 8.0
+#: two footprints closer than this (pixels) overlap when deciding which parts to re-run: the refinement
+#: widens both parts' boxes by its outline tolerance before it asks whether one may hide the other
+OVERLAP_MARGIN_PX = 2.0 * SETTINGS.outline_tolerance_px + 0.5
+#: two parts whose projected skeletons' ends lie this close (pixels) may be twins (the refinement's test)
+TWIN_MARGIN_PX = SETTINGS.twin_distance_px + 0.5
 
 
 class Rejected(Exception):
@@ -601,8 +604,8 @@ class Model(HasTraits):
         changed, removed = edits.changed_parts(base, new)
         names = new.part_names
         run = set(changed)
-        if self._follow:  # and what they hid before the change
-            run |= self._hidden_by(changed + removed, self._footprints, names)
+        if self._follow:  # and the parts that read them before the change
+            run |= self._readers(changed + removed, self._footprints, names)
         timings: dict = {}
         try:
             while True:
@@ -610,10 +613,16 @@ class Model(HasTraits):
                 for step, ms in spent.items():
                     timings[step] = timings.get(step, 0.0) + ms
                 footprints = self._new_footprints(new, geometry)
-                grown = run | self._hidden_by(changed, footprints, names) if self._follow else run
+                if not self._follow:
+                    break
+                # what a re-run part's readers see changed only if its refined boundary did
+                moved = set(changed) | {
+                    name for name in run if _boundary_moved(geometry[name], self.geometry.get(name))
+                }
+                grown = run | self._readers(moved, footprints, names)
                 if grown == run:
                     break
-                run = grown  # a changed part now hides another one: run that too
+                run = grown  # a part read by others came out different: re-run its readers too
         except Exception as failure:  # noqa: BLE001 - any failure keeps the last good meshes
             if self.document is not base:
                 self._publish_document(base, False)
@@ -700,10 +709,13 @@ class Model(HasTraits):
 
     # -- internals: which parts to re-run ------------------------------------------------------------
     def _new_footprints(self, doc, geometry) -> dict:
-        """``self._footprints`` updated with the re-run parts' ``{view: (x0, y0, x1, y1)}`` pixel boxes.
+        """``self._footprints`` updated with the re-run parts' footprints.
 
-        A footprint bounds the part's projected skeleton samples and its boundary samples in that view;
-        ``footprint["depth"][view]`` is its skeleton's (least, greatest) depth toward that view's camera.
+        A part's footprint in a view is what another part's refinement reads of it before its own turn
+        (:func:`~ortho_widgets.refinement.search.refine_view`): ``footprint[view]``, the pixel box
+        ``(x0, y0, x1, y1)`` of its projected skeleton and first hits; ``footprint["ends"][view]``, its
+        projected skeleton's (2, 2) end points; ``footprint["depth"][view]``, its skeleton's (least,
+        greatest) depth toward that camera. It depends on the part alone.
         """
         footprints = dict(self._footprints)
         names = list(geometry)
@@ -711,41 +723,37 @@ class Model(HasTraits):
             return footprints
         cameras = doc.cameras
         positions = np.stack([geometry[name].positions for name in names])  # (c, s, 3)
-        boxes = {}
+        boxes, ends = {}, {}
         for view in VIEW_NAMES:
             skeleton = cameras[view].project(positions.reshape(-1, 3)).reshape(len(names), -1, 2)
-            boundary = np.stack([geometry[name].boundary_points[view].reshape(-1, 2) for name in names])
-            points = np.concatenate((skeleton, boundary), axis=1)  # (c, k, 2), NaN where no boundary was found
+            first = np.stack([geometry[name].first_points[view].reshape(-1, 2) for name in names])
+            points = np.concatenate((skeleton, first), axis=1)  # (c, k, 2), NaN where nothing was hit
             boxes[view] = np.concatenate((np.fmin.reduce(points, axis=1), np.fmax.reduce(points, axis=1)), axis=1)
+            ends[view] = skeleton[:, [0, -1]]
         depths = {view: cameras[view].depth(positions.reshape(-1, 3)).reshape(len(names), -1) for view in VIEW_NAMES}
         for i, name in enumerate(names):
             footprints[name] = {view: boxes[view][i] for view in VIEW_NAMES}
+            footprints[name]["ends"] = {view: ends[view][i] for view in VIEW_NAMES}
             footprints[name]["depth"] = {view: (depths[view][i].min(), depths[view][i].max()) for view in VIEW_NAMES}
         return footprints
 
     @staticmethod
-    def _hidden_by(changed, footprints: dict, names) -> set:
-        """The parts whose boundaries may depend on the ``changed`` parts, transitively.
+    def _readers(sources, footprints: dict, names) -> set:
+        """The parts (not among ``sources``) whose refinement may read one of the ``sources`` parts.
 
-        Part p depends on part q when, in some view, their footprints overlap and q comes nearer to that
-        camera somewhere than p does somewhere (q may hide p, or be its twin): the refinement's occlusion
-        and twin tests read q's boundary when searching p's.
+        Part p reads part q, in some view, when q may hide p (their boxes overlap and q comes nearer to
+        that camera somewhere than p does somewhere) or the two may be twins (their projected skeletons'
+        ends coincide): the tests of the refinement, loosened.
         """
-        found, frontier = set(), [name for name in changed if name in footprints]
-        while frontier:
-            near = frontier.pop()
-            mine = footprints[near]
-            for other in names:
-                theirs = footprints.get(other)
-                if other in found or other in changed or theirs is None:
-                    continue
-                if any(
-                    mine["depth"][view][1] > theirs["depth"][view][0] and _boxes_touch(theirs[view], mine[view])
-                    for view in VIEW_NAMES
-                ):
-                    found.add(other)
-                    frontier.append(other)
-        return found
+        sources = [name for name in dict.fromkeys(sources) if name in footprints]
+        readers = set()
+        for other in names:
+            theirs = footprints.get(other)
+            if other in sources or theirs is None:
+                continue
+            if any(_may_read(footprints[q], theirs, view) for q in sources for view in VIEW_NAMES):
+                readers.add(other)
+        return readers
 
     # -- internals: strokes ---------------------------------------------------------------------------
     def _id_of(self, stroke, kind: str) -> str:
@@ -861,10 +869,23 @@ def _same_mesh(a: trimesh.Trimesh, b: trimesh.Trimesh) -> bool:
     return np.array_equal(a.vertices, b.vertices) and np.array_equal(a.faces, b.faces)
 
 
-def _boxes_touch(a: np.ndarray, b: np.ndarray) -> bool:
-    """Two (x0, y0, x1, y1) boxes overlap or lie within :data:`OVERLAP_MARGIN_PX` of each other."""
-    m = OVERLAP_MARGIN_PX
-    return bool(a[0] <= b[2] + m and b[0] <= a[2] + m and a[1] <= b[3] + m and b[1] <= a[3] + m)
+def _boundary_moved(new, old) -> bool:
+    """Whether a part's refined boundary (its :class:`PartGeometry` ``new`` against ``old``) changed."""
+    if old is None or old.positions.shape != new.positions.shape:
+        return True
+    return any(not np.array_equal(new.distances[view], old.distances[view], equal_nan=True) for view in VIEW_NAMES)
+
+
+def _may_read(q: dict, p: dict, view: str) -> bool:
+    """Whether, in ``view``, the refinement of the part with footprint ``p`` may read the part ``q``: q may
+    hide it or be its twin (see :meth:`Model._readers`)."""
+    a, b, m = q[view], p[view], OVERLAP_MARGIN_PX
+    touch = a[0] <= b[2] + m and b[0] <= a[2] + m and a[1] <= b[3] + m and b[1] <= a[3] + m
+    if touch and q["depth"][view][1] > p["depth"][view][0]:
+        return True
+    qe, pe = q["ends"][view], p["ends"][view]
+    apart = min(np.abs(qe - pe).max(), np.abs(qe - pe[::-1]).max())  # either way round, per coordinate
+    return bool(apart <= TWIN_MARGIN_PX)
 
 
 def _new_view(image, old: ViewSpec, view: str) -> ViewSpec:

@@ -19,7 +19,7 @@ import numpy as np
 from ..geometry.cameras import VIEW_NAMES
 from .erosion import cap_samples, erode_caps
 from .fit import contour_residuals, fit_radii
-from .search import refine_view
+from .search import refine_view, search_marks
 from .settings import SETTINGS, RefinementSettings
 
 __all__ = ["SETTINGS", "RefinementSettings", "refine_boundaries", "refine_meshes", "refine_sections"]
@@ -37,15 +37,29 @@ def _widths(vb) -> np.ndarray:
 
 
 def refine_boundaries(
-    doc, parts, cameras, fields, skeletons, boundaries, *, frozen=None, settings: RefinementSettings = SETTINGS
+    doc,
+    parts,
+    cameras,
+    fields,
+    skeletons,
+    boundaries,
+    *,
+    frozen=None,
+    settled=None,
+    settings: RefinementSettings = SETTINGS,
 ) -> list:
     """Refine every part's boundary samples in both views, in place; returns warnings naming the parts.
 
-    ``boundaries[view].distance`` and ``.source`` are updated (see :mod:`.search`). ``frozen`` (c,) bool
-    marks parts whose boundaries are final already (from an earlier reconstruction): they hide and twin
-    the others but are not searched again.
+    ``boundaries[view].distance`` and ``.source`` are updated (see :mod:`.search`), and ``.first`` keeps
+    the first hits the refinement started from. ``frozen`` (c,) bool marks parts refined already (by an
+    earlier reconstruction): their ``boundaries`` hold those first hits, ``settled[view]`` their final
+    (distance, source) (c, s, 2) arrays; they hide and twin the others as in a run that refines them,
+    and are not searched again.
     """
     frozen = np.zeros(len(parts), bool) if frozen is None else np.asarray(frozen, bool)
+    edges = {view: search_marks(view, fields[view], parts, boundaries[view], frozen=frozen) for view in VIEW_NAMES}
+    for view in VIEW_NAMES:
+        boundaries[view].first = boundaries[view].distance.copy()
     widths = {view: _widths(boundaries[view]) for view in VIEW_NAMES}
     capped = np.zeros(skeletons.positions.shape[:2], bool)
     for index, part in enumerate(parts):
@@ -65,7 +79,9 @@ def refine_boundaries(
             widths[other],
             capped,
             settings,
+            edges=edges[view],
             frozen=frozen,
+            settled=None if settled is None else settled[view],
         )
     return warnings
 

@@ -44,6 +44,11 @@ _PAST_INK = 3.0
 _PROBE = 0.75
 #: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
 _END_ON = 0.9
+#: depths (world units) are compared to this many decimals when ordering the parts nearest first
+_DEPTH_DECIMALS = 9
+#: (px) a skeleton sample this close to a nearer part's silhouette is covered by it: a sample exactly on
+#: a silhouette's edge (parts drawn with one stroke) is then covered whatever the round-off
+_ROUND_OFF_PX = 1e-6
 
 
 def _in_view(items, view: str) -> list:
@@ -119,6 +124,35 @@ def _continuation_reach(distance, visible, fallback: float) -> np.ndarray:
     return reach
 
 
+def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
+    """(c, 2 s, 2) origins and unit directions of every part's rays, +m and -m interleaved."""
+    c, s = vb.origins.shape[:2]
+    sign = np.array([1.0, -1.0])
+    origins = np.repeat(vb.origins[:, :, None, :], 2, axis=2).reshape(c, 2 * s, 2)
+    directions = (vb.directions[:, :, None, :] * sign[None, None, :, None]).reshape(c, 2 * s, 2)
+    return origins, directions
+
+
+def search_marks(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, *, frozen=None) -> list:
+    """Step 1 of the module: each part with marks in the view searches (Eq. 3) its own copy of the edges.
+
+    ``boundaries.distance`` of those parts is replaced by their first hits on their own edges, in place.
+    Returns c :class:`~ortho_widgets.refinement.marks.PartEdges` or None (no marks, or ``frozen``).
+    """
+    c, s = boundaries.origins.shape[:2]
+    frozen = np.zeros(c, bool) if frozen is None else frozen
+    marked = [p for p, part in enumerate(parts) if not frozen[p] and _in_view(getattr(part, "marks", None), view)]
+    edges = [None] * c
+    if not marked:
+        return edges
+    rays_o, rays_d = _rays(boundaries)
+    diagonal = float(np.hypot(*field.shape))
+    for p in marked:
+        edges[p] = part_edges(field, _in_view(parts[p].marks, view))
+        boundaries.distance[p] = march_to_edges(edges[p].field, rays_o[p], rays_d[p], diagonal).reshape(s, 2)
+    return edges
+
+
 def refine_view(
     view: str,
     camera,
@@ -131,9 +165,11 @@ def refine_view(
     capped,
     settings: RefinementSettings,
     *,
+    edges=None,
     frozen=None,
+    settled=None,
 ) -> list:
-    """Refine the boundaries of every part in one view, in place (see the module).
+    """Refine the boundaries of every part in one view, in place (steps 2 to 4 of the module).
 
     Parameters
     ----------
@@ -141,27 +177,30 @@ def refine_view(
     camera : the view's camera
     field : the view's edges
     parts : the c document parts, in the order of ``boundaries``
-    boundaries : the view's :class:`ViewBoundaries` from the base search; distance and source are updated
+    boundaries : the view's :class:`ViewBoundaries`, distance holding each part's first hits
+        (:func:`search_marks` done); distance and source are updated
     positions, tangents : (c, s, 3) float, skeleton samples (world) and their unit tangents
     other_widths : (c,) float, each part's width in the other view (world units, NaN if unknown)
     capped : (c, s) bool, samples inside a cap that an erosion stroke redraws
         (:func:`~ortho_widgets.refinement.erosion.cap_samples`): left to the interpolation
-    frozen : (c,) bool, parts whose boundaries are final already: they only hide and twin the others
+    edges : c :class:`~ortho_widgets.refinement.marks.PartEdges` or None, from :func:`search_marks`
+    frozen : (c,) bool, parts refined already (by an earlier reconstruction): they are not searched
+        again, and take their ``settled`` (distance, source), each (c, s, 2), when their turn comes, so
+        that they hide and twin the others exactly as in a run that refines them
 
     Returns
     -------
-    warnings : messages naming the part
+    warnings : messages naming the part (none for frozen parts)
     """
     vb = boundaries
     c, s = vb.origins.shape[:2]
     if c == 0:
         return []
     frozen = np.zeros(c, bool) if frozen is None else frozen
+    edges = [None] * c if edges is None else edges
     vb.hidden = np.full((c, s, 2, 2), np.nan)
     diagonal = float(np.hypot(*field.shape))
-    sign = np.array([1.0, -1.0])
-    rays_o = np.repeat(vb.origins[:, :, None, :], 2, axis=2).reshape(c, 2 * s, 2)
-    rays_d = (vb.directions[:, :, None, :] * sign[None, None, :, None]).reshape(c, 2 * s, 2)
+    rays_o, rays_d = _rays(vb)
     toward = camera.depth(np.eye(3))
     depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s)
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
@@ -172,13 +211,6 @@ def refine_view(
     additions = [[a.points for a in _in_view(getattr(part, "additions", None), view)] for part in parts]
     caps = [[e.points for e in _in_view(getattr(part, "erosions", None), view)] for part in parts]
 
-    # 1. marks: a part with marks in this view searches its own edges
-    edges = [None] * c
-    for p, part in enumerate(parts):
-        marks = [] if frozen[p] else _in_view(getattr(part, "marks", None), view)
-        if marks:
-            edges[p] = part_edges(field, marks)
-            vb.distance[p] = march_to_edges(edges[p].field, rays_o[p], rays_d[p], diagonal).reshape(s, 2)
     fields = [field if e is None else e.field for e in edges]
     maps = [region_map(f.mask) for f in fields]
     stray, labels = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings)
@@ -187,7 +219,7 @@ def refine_view(
     outside = maps[0].outside_share(vb.origins)  # parts with marks: their own map
     for p in np.flatnonzero([m is not maps[0] for m in maps]):
         outside[p] = maps[p].outside_share(vb.origins[p : p + 1])[0]
-    for p in np.flatnonzero((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))):
+    for p in np.flatnonzero((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2)) & ~frozen):
         warnings.append(
             f"part {parts[p].name!r}: in the {view} view its skeleton lies mostly outside any closed outline, "
             "so lines inside it are not told apart from its outline (close the outline with an edge mark)"
@@ -216,8 +248,14 @@ def refine_view(
 
     # 3. nearest part first; a part with nothing to pass and no strokes keeps its first hits
     first_stray = [stray[p][labels[p]].any() for p in range(c)]
-    for p in np.argsort(-depth.mean(axis=1), kind="stable"):
-        if frozen[p] or not (
+    # parts at one depth (two drawn with the same front stroke, seen from the side) go in document order,
+    # also when their depths differ by round-off (a part reconstructed alone, the others from context)
+    for p in np.argsort(-np.round(depth.mean(axis=1), _DEPTH_DECIMALS), kind="stable"):
+        if frozen[p]:
+            vb.distance[p], vb.source[p] = settled[0][p], settled[1][p]
+            silhouettes.pop(p, None)
+            continue
+        if not (
             first_stray[p] or occluders[p].any() or edges[p] is not None or additions[p] or caps[p] or capped[p].any()
         ):
             continue
@@ -257,7 +295,7 @@ def refine_view(
         vb.source[p] = source.reshape(s, 2).astype(np.int8)
         if passed.any():
             # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
-            covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=0.0, margin=margin)
+            covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=_ROUND_OFF_PX, margin=margin)
             span[np.repeat(covered_origin, 2)] = np.nan
             vb.hidden[p] = np.where((source == Source.OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
         occluded = np.mean(source == Source.OCCLUDED)
