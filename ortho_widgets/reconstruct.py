@@ -47,6 +47,8 @@ class PartGeometry:
         its marks applied; NaN: none): what the refinement starts from, and all that other parts'
         refinement reads of this part before its own turn
     first_points : dict view -> (s, 2, 2) pixel positions of those first hits
+    contacts : dict view -> what other parts' refinement reads of this part and where this part's reads
+        them (:class:`~ortho_widgets.refinement.contacts.Contacts`; None without refinement)
     """
 
     positions: np.ndarray
@@ -60,6 +62,7 @@ class PartGeometry:
     distances: dict
     first_hits: dict
     first_points: dict
+    contacts: dict
 
 
 @dataclass
@@ -320,6 +323,10 @@ def _finite_mean(values: np.ndarray) -> np.ndarray:
     return np.where(count > 0, total / np.maximum(count, 1), np.nan)
 
 
+def _row(rows, index):
+    return None if rows is None else rows[index]
+
+
 def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, resolution: Resolution):
     """Sweep each part's sections into a closed mesh; returns (meshes, geometry) dicts by part name."""
     e1, e2 = skeletons.axes
@@ -348,5 +355,6 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
             {view: boundaries[view].distance[index] for view in VIEW_NAMES},
             {view: first[view][index] for view in VIEW_NAMES},
             {view: first_points[view][index] for view in VIEW_NAMES},
+            {view: _row(boundaries[view].contacts, index) for view in VIEW_NAMES},
         )
     return meshes, geometry

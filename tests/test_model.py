@@ -473,9 +473,15 @@ def test_a_change_re_runs_the_parts_it_may_hide_and_stays_exact(doc):
     model.move_point("arm_r", "front", 1, (x - 1.0, y))
     assert model.rerun == ["arm_r"] and model.parts["torso"] is meshes["torso"]
     assert model.timings["total"] > 0.0 and model.timings["model"] >= 0.0
-    # the torso lies in front of the arm there: moving it re-runs the arm too (the arm's hidden boundary)
+    # the torso lies in front of the arm there: a move of one pixel changes nothing the arm's refinement
+    # reads of it (no probe of the arm changes sides of the torso's silhouette) ...
+    moved_arm = model.parts["arm_r"]
     tx, ty = model.document.part("torso").alignment["front"][1]
     model.move_point("torso", "front", 1, (tx + 1.0, ty))
+    assert model.rerun == ["torso"] and model.parts["arm_r"] is moved_arm
+    # ... one of 8 pixels across the side view does: the arm's hidden boundary is found again
+    sx, sy = model.document.part("torso").alignment["side"][1]
+    model.move_point("torso", "side", 1, (sx + 8.0, sy), lock=False)
     assert model.rerun == ["torso", "arm_r"] and model.parts["head"] is meshes["head"]
     # every mesh equals a full reconstruction of the same document: the others stood in as context
     fresh = Model(model.document, **REFINED)

@@ -297,6 +297,8 @@ class ViewBoundaries:
         the skeleton sample itself is covered); set by the refinement
     first : (c, s, 2) float or None, the first hits the refinement started from (Eq. 3 on each part's
         own edges, its marks applied); set by the refinement
+    contacts : list of c ``refinement.contacts.Contacts`` or None: what other parts' refinement reads of
+        each part and where it reads them; set by the refinement
     """
 
     origins: np.ndarray
@@ -306,6 +308,7 @@ class ViewBoundaries:
     source: np.ndarray
     hidden: np.ndarray | None = None
     first: np.ndarray | None = None
+    contacts: list | None = None
 
     def points(self, distance=None) -> np.ndarray:
         """(c, s, 2, 2) pixel positions of the boundary samples (+m side, -m side), or of the (c, s, 2)
@@ -322,12 +325,13 @@ class ViewBoundaries:
         """The rows of the parts at positions ``index`` (a sequence of ints), in that order."""
         index = list(index)
         hidden, first = (None if a is None else a[index] for a in (self.hidden, self.first))
-        return ViewBoundaries(*(getattr(self, name)[index] for name in _ROWS), hidden, first)
+        contacts = None if self.contacts is None else [self.contacts[i] for i in index]
+        return ViewBoundaries(*(getattr(self, name)[index] for name in _ROWS), hidden, first, contacts)
 
     @classmethod
     def concatenate(cls, pieces) -> ViewBoundaries:
-        """One view's boundaries of several groups of parts, one after the other (``hidden`` and ``first``
-        are dropped)."""
+        """One view's boundaries of several groups of parts, one after the other (what the refinement sets
+        is dropped)."""
         pieces = list(pieces)
         return cls(*(np.concatenate([getattr(p, name) for p in pieces]) for name in _ROWS))
 

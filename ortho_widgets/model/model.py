@@ -27,6 +27,7 @@ from ..document import Document, DocumentError, Part, ViewSpec
 from ..document._fields import per_view
 from ..geometry.cameras import VIEW_NAMES
 from ..reconstruct import Reconstruction, concatenate, edge_field, reconstruct
+from ..refinement.contacts import readers as read_changes
 from ..refinement.settings import SETTINGS
 from . import edits
 from .edits import STROKE_LISTS
@@ -38,11 +39,6 @@ TOOLS = ("alignment", "edge", "background", "addition", "erosion", "edit", "eras
 STROKE_KINDS = tuple(STROKE_LISTS)
 #: an error message lists at most this many of a document's problems
 MAX_PROBLEMS = 3
-#: two footprints closer than this (pixels) overlap when deciding which parts to re-run: the refinement
-#: widens both parts' boxes by its outline tolerance before it asks whether one may hide the other
-OVERLAP_MARGIN_PX = 2.0 * SETTINGS.outline_tolerance_px + 0.5
-#: two parts whose projected skeletons' ends lie this close (pixels) may be twins (the refinement's test)
-TWIN_MARGIN_PX = SETTINGS.twin_distance_px + 0.5
 
 
 class Rejected(Exception):
@@ -164,15 +160,13 @@ class Model(HasTraits):
         self._numbers = itertools.count()
         self._holding = 0
         self._held_labels: list[str] = []
-        self._footprints: dict[str, dict] = {}
         self._part_warnings: dict[str, list] = {}
         self._view_warnings: list[str] = []
         own = doc.copy()
         edits.freeze(own)
         start = time.perf_counter()
-        meshes, geometry, warnings, timings = self._reconstruct(own, set(own.part_names), context=False)
+        meshes, geometry, warnings, timings = self._reconstruct(own, set(own.part_names), None)
         self._settled = own
-        self._footprints = self._new_footprints(own, geometry)
         self._publish(own, meshes, geometry, warnings, timings, start, count=False)
 
     # -- construction -------------------------------------------------------------------------------
@@ -603,26 +597,25 @@ class Model(HasTraits):
         base = self._settled
         changed, removed = edits.changed_parts(base, new)
         names = new.part_names
-        run = set(changed)
-        if self._follow:  # and the parts that read them before the change
-            run |= self._readers(changed + removed, self._footprints, names)
-        timings: dict = {}
+        parts, geometry = dict(self.parts), dict(self.geometry)  # the latest of every part
+        run, pending, first_run, timings, warnings = set(), set(changed), set(changed), {}, []
+        sources = {name: self.geometry[name] for name in removed}  # part -> its state its readers saw
         try:
-            while True:
-                meshes, geometry, warnings, spent = self._reconstruct(new, run)
+            while pending:
+                meshes, fresh, more, spent = self._reconstruct(new, pending, Reconstruction(parts, geometry))
                 for step, ms in spent.items():
                     timings[step] = timings.get(step, 0.0) + ms
-                footprints = self._new_footprints(new, geometry)
-                if not self._follow:
-                    break
-                # what a re-run part's readers see changed only if its refined boundary did
-                moved = set(changed) | {
-                    name for name in run if _boundary_moved(geometry[name], self.geometry.get(name))
-                }
-                grown = run | self._readers(moved, footprints, names)
-                if grown == run:
-                    break
-                run = grown  # a part read by others came out different: re-run its readers too
+                warnings = [entry for entry in warnings if not _names_any(entry[1], pending)] + more
+                for name in pending:
+                    # a changed part is read differently; another only if its refined boundary moved
+                    if name in first_run or _boundary_moved(fresh[name], geometry[name]):
+                        sources[name] = geometry.get(name)
+                first_run -= pending
+                parts.update(meshes)
+                geometry.update(fresh)
+                run |= pending
+                pending = self._readers(sources, geometry, new, base, exclude=pending) if self._follow else set()
+                sources = {}
         except Exception as failure:  # noqa: BLE001 - any failure keeps the last good meshes
             if self.document is not base:
                 self._publish_document(base, False)
@@ -632,24 +625,54 @@ class Model(HasTraits):
             return False
         commit(base)
         self._settled = new
-        self._footprints = {name: footprints[name] for name in names}
         for name in removed:
             self._part_warnings.pop(name, None)
-        # a part re-run only for its overlaps keeps its mesh object when the mesh came out the same
-        same = {name for name in run.difference(changed) if _same_mesh(meshes[name], self.parts[name])}
-        parts = {name: meshes[name] if name in run and name not in same else self.parts[name] for name in names}
-        geometry = {name: geometry[name] if name in run else self.geometry[name] for name in names}
+        # a part re-run only as a reader keeps its mesh object when the mesh came out the same
+        same = {name for name in run.difference(changed) if _same_mesh(parts[name], self.parts[name])}
+        parts = {name: self.parts[name] if name in same else parts[name] for name in names}
+        geometry = {name: geometry[name] for name in names}
         self._publish(new, parts, geometry, warnings, timings, start, run=run, select=select)
         return True
 
-    def _reconstruct(self, doc, names, *, context: bool = True) -> tuple[dict, dict, list, dict]:
-        """(meshes, geometry, [(names, warning)], timings) of the parts ``names`` of ``doc``; with ``context``
-        the current parts' geometry stands for the parts not re-run (they still hide and twin)."""
+    @staticmethod
+    def _readers(sources: dict, geometry: dict, doc, base, *, exclude) -> set:
+        """The parts of ``doc`` (not in ``exclude``) whose refinement reads something else of the
+        ``sources`` (name -> its earlier :class:`PartGeometry`, None if it did not exist) than before;
+        ``geometry`` has every part's latest (:mod:`~ortho_widgets.refinement.contacts`)."""
+        names = doc.part_names
+        candidates = [name for name in names if name not in exclude]
+        if not sources or not candidates:
+            return set()
+        position = {name: float(i) for i, name in enumerate(names)}
+        for name in sources:  # a removed part keeps its place among the others (turns tie-break by it)
+            if name not in position:
+                before = [n for n in base.part_names[: base.part_names.index(name)] if n in position]
+                position[name] = (position[before[-1]] if before else -1.0) + 0.5
+        readers = np.zeros(len(candidates), bool)
+        for view in VIEW_NAMES:
+            margin = SETTINGS.depth_margin_px / doc.cameras[view].pixels_per_unit
+            contacts = [geometry[name].contacts[view] for name in candidates]
+            for name, earlier in sources.items():
+                now = geometry[name].contacts[view] if name in position and name in names else None
+                was = None if earlier is None else earlier.contacts[view]
+                readers |= read_changes(
+                    contacts,
+                    [position[n] for n in candidates],
+                    (was, position[name]),
+                    (now, position[name]),
+                    SETTINGS,
+                    margin=margin,
+                )
+        return {name for name, flag in zip(candidates, readers, strict=True) if flag}
+
+    def _reconstruct(self, doc, names, context) -> tuple[dict, dict, list, dict]:
+        """(meshes, geometry, [(names, warning)], timings) of the parts ``names`` of ``doc``; the
+        :class:`Reconstruction` ``context`` (or None) stands for the parts not re-run (they still hide
+        and twin)."""
         if not names:
             return {}, {}, [], {}
         ordered = [name for name in doc.part_names if name in names]
-        others = Reconstruction(self.parts, self.geometry) if context else None
-        result = reconstruct(doc, parts=ordered, context=others, **self._options)
+        result = reconstruct(doc, parts=ordered, context=context, **self._options)
         return result.parts, result.geometry, [(ordered, message) for message in result.warnings], result.timings
 
     def _publish(self, doc, parts, geometry, warnings, timings, start, *, run=None, select=False, count=True) -> None:
@@ -708,53 +731,6 @@ class Model(HasTraits):
         self._view_warnings = list(dict.fromkeys(general))
 
     # -- internals: which parts to re-run ------------------------------------------------------------
-    def _new_footprints(self, doc, geometry) -> dict:
-        """``self._footprints`` updated with the re-run parts' footprints.
-
-        A part's footprint in a view is what another part's refinement reads of it before its own turn
-        (:func:`~ortho_widgets.refinement.search.refine_view`): ``footprint[view]``, the pixel box
-        ``(x0, y0, x1, y1)`` of its projected skeleton and first hits; ``footprint["ends"][view]``, its
-        projected skeleton's (2, 2) end points; ``footprint["depth"][view]``, its skeleton's (least,
-        greatest) depth toward that camera. It depends on the part alone.
-        """
-        footprints = dict(self._footprints)
-        names = list(geometry)
-        if not names:
-            return footprints
-        cameras = doc.cameras
-        positions = np.stack([geometry[name].positions for name in names])  # (c, s, 3)
-        boxes, ends = {}, {}
-        for view in VIEW_NAMES:
-            skeleton = cameras[view].project(positions.reshape(-1, 3)).reshape(len(names), -1, 2)
-            first = np.stack([geometry[name].first_points[view].reshape(-1, 2) for name in names])
-            points = np.concatenate((skeleton, first), axis=1)  # (c, k, 2), NaN where nothing was hit
-            boxes[view] = np.concatenate((np.fmin.reduce(points, axis=1), np.fmax.reduce(points, axis=1)), axis=1)
-            ends[view] = skeleton[:, [0, -1]]
-        depths = {view: cameras[view].depth(positions.reshape(-1, 3)).reshape(len(names), -1) for view in VIEW_NAMES}
-        for i, name in enumerate(names):
-            footprints[name] = {view: boxes[view][i] for view in VIEW_NAMES}
-            footprints[name]["ends"] = {view: ends[view][i] for view in VIEW_NAMES}
-            footprints[name]["depth"] = {view: (depths[view][i].min(), depths[view][i].max()) for view in VIEW_NAMES}
-        return footprints
-
-    @staticmethod
-    def _readers(sources, footprints: dict, names) -> set:
-        """The parts (not among ``sources``) whose refinement may read one of the ``sources`` parts.
-
-        Part p reads part q, in some view, when q may hide p (their boxes overlap and q comes nearer to
-        that camera somewhere than p does somewhere) or the two may be twins (their projected skeletons'
-        ends coincide): the tests of the refinement, loosened.
-        """
-        sources = [name for name in dict.fromkeys(sources) if name in footprints]
-        readers = set()
-        for other in names:
-            theirs = footprints.get(other)
-            if other in sources or theirs is None:
-                continue
-            if any(_may_read(footprints[q], theirs, view) for q in sources for view in VIEW_NAMES):
-                readers.add(other)
-        return readers
-
     # -- internals: strokes ---------------------------------------------------------------------------
     def _id_of(self, stroke, kind: str) -> str:
         """The stable id of a stroke object: assigned on first sight, shared by the copies that keep it."""
@@ -876,16 +852,9 @@ def _boundary_moved(new, old) -> bool:
     return any(not np.array_equal(new.distances[view], old.distances[view], equal_nan=True) for view in VIEW_NAMES)
 
 
-def _may_read(q: dict, p: dict, view: str) -> bool:
-    """Whether, in ``view``, the refinement of the part with footprint ``p`` may read the part ``q``: q may
-    hide it or be its twin (see :meth:`Model._readers`)."""
-    a, b, m = q[view], p[view], OVERLAP_MARGIN_PX
-    touch = a[0] <= b[2] + m and b[0] <= a[2] + m and a[1] <= b[3] + m and b[1] <= a[3] + m
-    if touch and q["depth"][view][1] > p["depth"][view][0]:
-        return True
-    qe, pe = q["ends"][view], p["ends"][view]
-    apart = min(np.abs(qe - pe).max(), np.abs(qe - pe[::-1]).max())  # either way round, per coordinate
-    return bool(apart <= TWIN_MARGIN_PX)
+def _names_any(message: str, names) -> bool:
+    """Whether a pipeline message names one of ``names`` (it quotes them with ``repr``)."""
+    return any(repr(name) in message for name in names)
 
 
 def _new_view(image, old: ViewSpec, view: str) -> ViewSpec:

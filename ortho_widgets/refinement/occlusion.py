@@ -211,7 +211,7 @@ def covered(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=Non
     return inside.any(axis=1)
 
 
-def twins(origins, widths, *, distance_px: float, width_ratio: float) -> np.ndarray:
+def twins(origins, widths, *, distance_px: float, width_ratio: float, among=None) -> np.ndarray:
     """Which parts are twins in a view (see the module).
 
     Parameters
@@ -220,6 +220,7 @@ def twins(origins, widths, *, distance_px: float, width_ratio: float) -> np.ndar
     widths : (c,) float, each part's width in the other view (NaN if unknown)
     distance_px : every sample of each part lies this close to the other's projected skeleton
     width_ratio : the larger width is at most this times the smaller
+    among : (c,) bool or None, only pairs with at least one of these parts are tested (others: False)
 
     Returns
     -------
@@ -237,6 +238,8 @@ def twins(origins, widths, *, distance_px: float, width_ratio: float) -> np.ndar
     same = np.linalg.norm(ends[:, None] - ends[None], axis=-1).max(axis=-1)
     swapped = np.linalg.norm(ends[:, None] - ends[None, :, ::-1], axis=-1).max(axis=-1)
     candidate = (np.minimum(same, swapped) <= distance_px) & (ratio <= width_ratio)
+    if among is not None:
+        candidate &= np.asarray(among, bool)[:, None] | np.asarray(among, bool)[None, :]
     np.fill_diagonal(candidate, False)
     for p, q in zip(*np.nonzero(np.triu(candidate)), strict=True):
         twin[p, q] = twin[q, p] = (

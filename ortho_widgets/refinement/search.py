@@ -32,6 +32,7 @@ from ..base_mesh.boundaries import (
     pixel_values,
 )
 from .additions import apply_additions
+from .contacts import ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
 from .marks import part_edges
 from .occlusion import Silhouettes, covered, hidden_hits, part_silhouette, polyline_distance, twins
 from .regions import RegionMap, region_map
@@ -44,11 +45,6 @@ _PAST_INK = 3.0
 _PROBE = 0.75
 #: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
 _END_ON = 0.9
-#: depths (world units) are compared to this many decimals when ordering the parts nearest first
-_DEPTH_DECIMALS = 9
-#: (px) a skeleton sample this close to a nearer part's silhouette is covered by it: a sample exactly on
-#: a silhouette's edge (parts drawn with one stroke) is then covered whatever the round-off
-_ROUND_OFF_PX = 1e-6
 
 
 def _in_view(items, view: str) -> list:
@@ -67,7 +63,7 @@ def _ink_labels(regions: RegionMap, hits, directions) -> np.ndarray:
     return labels
 
 
-def stray_lines(maps, origins, distance, directions, settings: RefinementSettings):
+def stray_lines(maps, origins, distance, directions, settings: RefinementSettings, *, among=None):
     """For each part, which ink components of its edges are stray lines (see :mod:`.regions`).
 
     Parameters
@@ -76,6 +72,7 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
     origins : (c, s, 2) float, skeleton pixels
     distance : (c, s, 2) float, first hits along +m and -m (pixels, NaN for none)
     directions : (c, s, 2) float, unit pixel directions of +m
+    among : (c,) bool or None, the parts to classify for (the others get None and labels 0)
 
     Returns
     -------
@@ -87,7 +84,8 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
     labels = np.zeros((c, s, 2), np.int64)
     groups: dict[int, list[int]] = {}
     for p, regions in enumerate(maps):
-        groups.setdefault(id(regions), []).append(p)
+        if among is None or among[p]:
+            groups.setdefault(id(regions), []).append(p)
     sign = np.array([1.0, -1.0])[None, None, :, None]
     for members in groups.values():
         regions = maps[members[0]]
@@ -213,7 +211,7 @@ def refine_view(
 
     fields = [field if e is None else e.field for e in edges]
     maps = [region_map(f.mask) for f in fields]
-    stray, labels = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings)
+    stray, labels = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings, among=~frozen)
 
     warnings = []
     outside = maps[0].outside_share(vb.origins)  # parts with marks: their own map
@@ -226,14 +224,19 @@ def refine_view(
         )
 
     # 2. occlusion: which parts may hide which (nearer somewhere, overlapping, not twins)
-    twin = twins(vb.origins, other_widths, distance_px=settings.twin_distance_px, width_ratio=settings.twin_width_ratio)
+    twin = twins(
+        vb.origins,
+        other_widths,
+        distance_px=settings.twin_distance_px,
+        width_ratio=settings.twin_width_ratio,
+        among=~frozen,  # a frozen part's row is never read
+    )
     points = vb.points()
     extent = np.concatenate((points.reshape(c, -1, 2), vb.origins), axis=1)
-    lo = np.nanmin(extent, axis=1) - settings.outline_tolerance_px
-    hi = np.nanmax(extent, axis=1) + settings.outline_tolerance_px
-    overlap = (lo[:, None] <= hi[None]).all(axis=-1) & (hi[:, None] >= lo[None]).all(axis=-1)
-    occluders = (depth.max(axis=1)[None, :] > depth.min(axis=1)[:, None] + margin) & overlap & ~twin
-    np.fill_diagonal(occluders, False)
+    lo, hi = np.nanmin(extent, axis=1), np.nanmax(extent, axis=1)
+    occluders = occluder_matrix(
+        lo, hi, depth.min(axis=1), depth.max(axis=1), twin, tolerance=settings.outline_tolerance_px, margin=margin
+    )
     # an end section seen obliquely: its depth half-width times how much the tangent points at the camera
     tilt = np.abs(tangents[:, [0, -1]] @ toward)
     end_height = 0.5 * np.nan_to_num(other_widths)[:, None] * tilt * camera.pixels_per_unit
@@ -247,10 +250,13 @@ def refine_view(
         return silhouettes[q]
 
     # 3. nearest part first; a part with nothing to pass and no strokes keeps its first hits
-    first_stray = [stray[p][labels[p]].any() for p in range(c)]
-    # parts at one depth (two drawn with the same front stroke, seen from the side) go in document order,
-    # also when their depths differ by round-off (a part reconstructed alone, the others from context)
-    for p in np.argsort(-np.round(depth.mean(axis=1), _DEPTH_DECIMALS), kind="stable"):
+    probes = {
+        p: np.column_stack((points[p][found], np.broadcast_to(depth[p][:, None], found.shape)[found]))
+        for p in np.flatnonzero(~frozen)
+        for found in [np.isfinite(vb.distance[p])]
+    }
+    first_stray = [not frozen[p] and stray[p][labels[p]].any() for p in range(c)]
+    for p in turn_order(depth):
         if frozen[p]:
             vb.distance[p], vb.source[p] = settled[0][p], settled[1][p]
             silhouettes.pop(p, None)
@@ -258,12 +264,12 @@ def refine_view(
         if not (
             first_stray[p] or occluders[p].any() or edges[p] is not None or additions[p] or caps[p] or capped[p].any()
         ):
-            continue
+            continue  # its probes: its first hits
         others = Silhouettes.concatenate(silhouette(q) for q in np.flatnonzero(occluders[p]))
         doubles = Silhouettes.concatenate(silhouette(q) for q in np.flatnonzero(twin[p]))
         estimate = 0.5 * other_widths[p] * camera.pixels_per_unit
         before = vb.distance[p].copy()
-        distance, passed, span = _march_part(
+        distance, passed, span, probes[p] = _march_part(
             fields[p],
             maps[p],
             stray[p],
@@ -295,7 +301,7 @@ def refine_view(
         vb.source[p] = source.reshape(s, 2).astype(np.int8)
         if passed.any():
             # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
-            covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=_ROUND_OFF_PX, margin=margin)
+            covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=ROUND_OFF_PX, margin=margin)
             span[np.repeat(covered_origin, 2)] = np.nan
             vb.hidden[p] = np.where((source == Source.OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
         occluded = np.mean(source == Source.OCCLUDED)
@@ -316,6 +322,22 @@ def refine_view(
             )
         if not np.array_equal(before, vb.distance[p], equal_nan=True):
             silhouettes.pop(p, None)  # its silhouette changed: recomputed if it hides a later part
+
+    # 5. what others read of each part, and where it reads them (for incremental updates)
+    vb.contacts = [None] * c
+    for p in np.flatnonzero(~frozen):
+        first = part_silhouette(p, vb.origins[p], vb.directions[p], vb.first[p], depth[p], end_height=end_height[p])
+        vb.contacts[p] = Contacts(
+            vb.origins[p],
+            depth[p],
+            float(other_widths[p]),
+            lo[p],
+            hi[p],
+            first,
+            silhouette(p),
+            probes[p][:, :2],
+            probes[p][:, 2],
+        )
     return warnings
 
 
@@ -354,16 +376,20 @@ def _march_part(
     distance : (r,) float, the accepted hits (NaN: none)
     passed : (r,) bool, rays that passed an occluder
     span : (r, 2) float, pixels: where each ray met its first and its last occluder's line (NaN if none)
+    probes : (k, 3) float, every hit that was asked whether another part hides it: pixel x, y and the
+        depth of its ray's skeleton sample
     """
     passed = np.zeros(len(distance), bool)
     span = np.full((len(distance), 2), np.nan)
     reach = None
     pending = np.isfinite(distance)
+    probes = [np.zeros((0, 3))]
     for crossing in range(settings.max_crossings + 1):
         ray = np.flatnonzero(pending)
         if not ray.size:
             break
         hits = origins[ray] + distance[ray, None] * directions[ray]
+        probes.append(np.column_stack((hits, depth[ray])))
         skip = stray[_ink_labels(regions, hits, directions[ray])]
         hidden = np.zeros(len(ray), bool)
         if len(others):
@@ -393,4 +419,4 @@ def _march_part(
         limit = np.where(passed[go], reach[go], diagonal) if reach is not None else diagonal
         distance[go] = march_to_edges(field, origins[go], directions[go], limit, start)
         pending[go] = np.isfinite(distance[go])
-    return distance, passed, span
+    return distance, passed, span, np.concatenate(probes)
