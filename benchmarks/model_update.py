@@ -2,8 +2,8 @@
 
 Each part of the bundled sample character in turn has its middle key point moved by one pixel (front
 view, epipolar lock on), back and forth; the model re-runs what the move touched and publishes the new
-meshes. Three models: the default (the moved part and the parts it may hide are reconstructed, the
-others standing in as context, so every mesh equals a full reconstruction's), ``follow_overlaps=False``
+meshes. Three models: the default (the moved part and the parts whose refinement reads it differently
+are reconstructed, the others standing in as context, so every mesh equals a full reconstruction's), ``follow_overlaps=False``
 (the moved part only) and ``refine=False`` (base meshes only); then the bytes the 3D preview sends per move.
 Prints the figures and writes them into docs/benchmarks.md (section "model_update"). Run from the repository
 root:
@@ -28,7 +28,7 @@ OVERHEAD_TARGET_MS = 1.0
 MOVES = 31
 WARMUP = 2
 MODES = {
-    "default (the moved part and what it may hide, exact)": {},
+    "default (the moved part and the parts that read it, exact)": {},
     "moved part only (follow_overlaps=False)": {"follow_overlaps": False},
     "base mesh only (refine=False)": {"refine": False},
 }
@@ -153,13 +153,13 @@ def main() -> None:
         f"One move inside `Model.hold()` (a drag: checked and shown, meshes deferred to the end): {drag:.3f} ms "
         "median.",
         "",
-        "The default re-runs the moved part and, transitively, the parts whose boundaries may depend on it "
-        "(those it may hide in a view: overlapping footprints, nearer to the camera somewhere); every re-run "
-        "part sees the others through `reconstruct(..., context=)`, so each mesh equals a full reconstruction's "
-        "(tested). On Pip that is most of the character for any part but the head, hence the time; the "
-        "refinement's occlusion test is the cost (the base mesh alone updates in well under the target). "
-        "Re-running the moved part only (`follow_overlaps=False`) is exact for that part but leaves a part "
-        "it hides as it was until that part is touched.",
+        "The default re-runs the moved part and then the parts whose refinement reads something else of it "
+        "than before (at one of their probes: may it hide them, are they twins, is the probe on or inside its "
+        "silhouette; `ortho_widgets/refinement/contacts.py`), following the readers of a re-run part only when "
+        "its refined boundary moved; every re-run part sees the others through `reconstruct(..., context=)`, "
+        "so each mesh equals a full reconstruction's (tested). Re-running the moved part only "
+        "(`follow_overlaps=False`) is exact for that part but leaves a part that reads it as it was until that "
+        "part is touched; the base mesh alone (`refine=False`) shows what the refinement costs.",
         "",
         "### Bytes per update",
         "",

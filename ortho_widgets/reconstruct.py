@@ -246,19 +246,16 @@ def _with_context(doc, selected, context, cameras, skeletons, boundaries):
     ]
     if not others:
         return (selected, skeletons, boundaries), np.zeros(len(selected), bool), None
-    geometries = [context.geometry[part.name] for part in others]
-    kept = skeletons_from_geometry(others, geometries, cameras, skeletons.t)
+    kept, kept_boundaries, kept_settled = _context_rows(
+        others, [context.geometry[p.name] for p in others], cameras, skeletons.t
+    )
     position = {part.name: i for i, part in enumerate(doc.parts)}
     parts = list(selected) + others
     order = np.argsort([position[part.name] for part in parts], kind="stable")
     merged_boundaries, settled = {}, {}
     for view in VIEW_NAMES:
-        origins, directions, scale = view_rays(cameras[view], kept.positions, getattr(kept, f"m_{view}"))
-        first = np.array([g.first_hits[view] for g in geometries])
-        kept_boundaries = ViewBoundaries(origins, directions, scale, first, searched_sources(first))
-        merged_boundaries[view] = ViewBoundaries.concatenate([boundaries[view], kept_boundaries]).take(order)
-        final = np.array([g.distances[view] for g in geometries])
-        final_source = np.array([g.sources[view] for g in geometries])
+        merged_boundaries[view] = ViewBoundaries.concatenate([boundaries[view], kept_boundaries[view]]).take(order)
+        final, final_source = kept_settled[view]
         settled[view] = (
             np.concatenate((np.zeros_like(boundaries[view].distance), final))[order],
             np.concatenate((np.zeros_like(boundaries[view].source), final_source))[order],
@@ -266,6 +263,34 @@ def _with_context(doc, selected, context, cameras, skeletons, boundaries):
     merged = Skeletons.concatenate([skeletons, kept]).take(order)
     frozen = order >= len(selected)
     return ([parts[i] for i in order], merged, merged_boundaries), frozen, settled
+
+
+#: the context rows of recent reconstructions: an edit re-runs a part or two and keeps the others
+_CONTEXT: dict[tuple, tuple] = {}
+
+
+def _context_rows(parts, geometries, cameras, t):
+    """(skeletons, {view: ViewBoundaries of first hits}, {view: (final distance, final source)}) of parts
+    taken from a context, computed once for the same parts, geometries and cameras."""
+    key = (tuple(map(id, parts)), tuple(map(id, geometries)), cameras, len(t))
+    cached = _CONTEXT.get(key)
+    if cached is not None:
+        return cached[0]
+    kept = skeletons_from_geometry(parts, geometries, cameras, t)
+    boundaries, settled = {}, {}
+    for view in VIEW_NAMES:
+        origins, directions, scale = view_rays(cameras[view], kept.positions, getattr(kept, f"m_{view}"))
+        first = np.array([g.first_hits[view] for g in geometries])
+        boundaries[view] = ViewBoundaries(origins, directions, scale, first, searched_sources(first))
+        settled[view] = (
+            np.array([g.distances[view] for g in geometries]),
+            np.array([g.sources[view] for g in geometries]),
+        )
+    if len(_CONTEXT) >= 16:
+        _CONTEXT.pop(next(iter(_CONTEXT)))
+    rows = (kept, boundaries, settled)
+    _CONTEXT[key] = (rows, parts, geometries)  # the objects are kept so that their ids stay theirs
+    return rows
 
 
 def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, tolerances: Tolerances):

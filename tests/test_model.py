@@ -492,6 +492,16 @@ def test_a_change_re_runs_the_parts_it_may_hide_and_stays_exact(doc):
     assert unfollowed.rerun == ["torso"]
 
 
+def test_removing_a_part_re_runs_what_it_hid(doc):
+    model = Model(doc, **REFINED)
+    # the torso hides the right arm in the side view: without it the arm's own outline shows
+    assert model.remove_part("torso")
+    assert model.rerun == ["arm_r"]
+    fresh = Model(model.document, **REFINED)
+    for name, mesh in fresh.parts.items():
+        np.testing.assert_allclose(model.parts[name].vertices, mesh.vertices, atol=1e-9)
+
+
 def test_changed_parts_is_an_identity_test(doc):
     assert edits.changed_parts(doc, edits.with_parts(doc, doc.parts)) == ([], [])
     stroked = edits.replace_part(doc, "head", edits.part_with(doc.part("head"), additions=[]))

@@ -57,6 +57,20 @@ def test_parts_copied_and_mirrored_come_out_alone_as_together():
     assert_each_part_alone_equals(crowd, reconstruct(crowd, samples=8, ring=8), samples=8, ring=8)
 
 
+def test_copies_moved_by_whole_pixels_come_out_in_any_batch_as_together():
+    # nine parts, copies of two arms moved by whole pixels (one depth margin apart) and two heads, left by a
+    # random run of edits: whatever the batch, depths compare alike
+    crowd = Document.load(DATA / "moved_copies.json")
+    full = reconstruct(crowd, samples=8, ring=8)
+    for left_out in crowd.part_names:
+        batch = [name for name in crowd.part_names if name != left_out]
+        some = reconstruct(crowd, parts=batch, context=full, samples=8, ring=8)
+        for name in batch:
+            np.testing.assert_allclose(
+                some.parts[name].vertices, full.parts[name].vertices, rtol=0, atol=1e-12, err_msg=name
+            )
+
+
 def test_without_context_the_torso_is_not_the_full_runs(doc, full):
     # in the side view the near arm covers the torso: alone, the torso cannot tell the arm's outline from its own
     alone = reconstruct(doc, samples=24, ring=16, parts=["torso"])

@@ -7,6 +7,7 @@ from refinement_scenes import figure, section_tube, stroke, vertical_axis
 from ortho_widgets import reconstruct
 from ortho_widgets.base_mesh.boundaries import Source
 from ortho_widgets.data import sample_document
+from ortho_widgets.refinement.occlusion import Silhouettes, covered
 
 TORSO = (0.25, 0.15)  # half width (X), half depth (Z)
 ARM = 0.06
@@ -90,3 +91,15 @@ def test_sample_character_torso_depth_from_alignment_strokes_alone():
     np.testing.assert_allclose(torso.radii[middle, 2:], depth, rtol=0.05)
     assert result.warnings == []
     assert all(mesh.is_volume for mesh in result.parts.values())
+
+
+def test_a_hit_is_covered_or_not_whatever_is_asked_with_it():
+    # a sliver whose width runs out at one end (a part's boundary at distance 0 there): its two long edges
+    # widened by the tolerance meet far beyond that corner; a hit there lies outside the sliver's box, and
+    # its answer must not depend on the other hits of the call
+    sliver = Silhouettes.from_corners([[[0.0, 0.0], [40.0, 0.5], [40.0, 1.0], [0.0, 0.0]]], [0], [1.0])
+    beyond = np.array([[-20.0, -0.1]])
+    near_middle = np.array([[20.0, 0.5]])
+    alone = covered(beyond, sliver, tolerance=2.5)
+    together = covered(np.concatenate((near_middle, beyond)), sliver, tolerance=2.5)
+    assert not alone[0] and together.tolist() == [True, False]

@@ -601,6 +601,9 @@ class Model(HasTraits):
         run, pending, first_run, timings, warnings = set(), set(changed), set(changed), {}, []
         sources = {name: self.geometry[name] for name in removed}  # part -> its state its readers saw
         try:
+            if self._follow and sources:  # what read a removed part runs with the changed parts
+                pending |= self._readers(sources, geometry, new, base, exclude=pending)
+                sources = {}
             while pending:
                 meshes, fresh, more, spent = self._reconstruct(new, pending, Reconstruction(parts, geometry))
                 for step, ms in spent.items():
@@ -648,12 +651,12 @@ class Model(HasTraits):
             if name not in position:
                 before = [n for n in base.part_names[: base.part_names.index(name)] if n in position]
                 position[name] = (position[before[-1]] if before else -1.0) + 0.5
-        readers = np.zeros(len(candidates), bool)
+        readers, present, cameras = np.zeros(len(candidates), bool), set(names), doc.cameras
         for view in VIEW_NAMES:
-            margin = SETTINGS.depth_margin_px / doc.cameras[view].pixels_per_unit
+            margin = SETTINGS.depth_margin_px / cameras[view].pixels_per_unit
             contacts = [geometry[name].contacts[view] for name in candidates]
             for name, earlier in sources.items():
-                now = geometry[name].contacts[view] if name in position and name in names else None
+                now = geometry[name].contacts[view] if name in present else None
                 was = None if earlier is None else earlier.contacts[view]
                 readers |= read_changes(
                     contacts,

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .occlusion import Silhouettes, twins
+from .occlusion import Silhouettes, coverage, twins
 from .settings import RefinementSettings
 
 #: depths (world units) are compared to this many decimals when ordering the parts nearest first
@@ -186,22 +186,16 @@ def _relations(candidates, positions, state, settings: RefinementSettings, margi
 
 def _coverage(points, nearer_than, silhouette: Silhouettes, tolerance: float):
     """((k,) bool, (k,) bool): the (k, 2) ``points`` on or inside (``tolerance`` px) ``silhouette``, and
-    those where it is nearer there than ``nearer_than`` (k,): the tests of
-    :func:`~ortho_widgets.refinement.occlusion.covered`, both from one pass."""
+    those where it is nearer there than ``nearer_than`` (k,), as the refinement decides
+    (:func:`~ortho_widgets.refinement.occlusion.coverage`); the points far from it are not asked."""
     inside = np.zeros(len(points), bool)
     nearer = inside.copy()
     if not len(silhouette) or not len(points):
         return inside, nearer
     lo, hi = silhouette.lo.min(axis=0) - tolerance, silhouette.hi.max(axis=0) + tolerance
     near = np.flatnonzero(((points >= lo) & (points <= hi)).all(axis=1))
-    if not near.size:
-        return inside, nearer
-    hits = points[near]
-    useful = ((silhouette.hi + tolerance >= hits.min(axis=0)) & (silhouette.lo - tolerance <= hits.max(axis=0))).all(
-        axis=1
-    )
-    normals, offsets, depth = silhouette.normals[useful], silhouette.offsets[useful], silhouette.depth[useful]
-    within = (np.einsum("rj,mkj->rmk", hits, normals) - offsets[None]).min(axis=-1) >= -tolerance
-    inside[near] = within.any(axis=1)
-    nearer[near] = (within & (depth[None, :] > nearer_than[near][:, None])).any(axis=1)
+    if near.size:
+        inside[near], nearer[near] = coverage(
+            points[near], silhouette, tolerance=tolerance, nearer_than=nearer_than[near]
+        )
     return inside, nearer

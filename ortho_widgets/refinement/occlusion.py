@@ -193,22 +193,36 @@ def hidden_hits(hits, depth, silhouettes: Silhouettes, *, tolerance: float, marg
 def covered(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=None) -> np.ndarray:
     """(r,) bool: the (r, 2) hits on or inside (within ``tolerance`` pixels) any of the silhouettes whose
     depth there exceeds ``nearer_than`` (r,) (any silhouette when None)."""
+    inside, nearer = coverage(hits, silhouettes, tolerance=tolerance, nearer_than=nearer_than)
+    return inside if nearer_than is None else nearer
+
+
+def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=None):
+    """((r,) bool, (r,) bool): the (r, 2) hits on or inside any silhouette, and those where one is nearer
+    than ``nearer_than`` (r,) (all False when None).
+
+    On or inside a quadrilateral: within ``tolerance`` of the inner side of each of its edges, and within
+    ``tolerance`` of its bounding box (without the box a thin quadrilateral's widened corners would reach
+    far beyond it). Each hit's answer depends on that hit alone, whatever else is asked with it.
+    """
     hits = np.asarray(hits, dtype=np.float64)
-    result = np.zeros(len(hits), bool)
+    inside = np.zeros(len(hits), bool)
+    nearer = inside.copy()
     if not len(hits) or not len(silhouettes):
-        return result
-    useful = ((silhouettes.hi + tolerance >= hits.min(axis=0)) & (silhouettes.lo - tolerance <= hits.max(axis=0))).all(
-        axis=1
-    )
-    if nearer_than is not None:
-        useful &= silhouettes.depth > np.min(nearer_than)
+        return inside, nearer
+    lo, hi = silhouettes.lo - tolerance, silhouettes.hi + tolerance
+    useful = ((hi >= hits.min(axis=0)) & (lo <= hits.max(axis=0))).all(axis=1)
     if not useful.any():
-        return result
-    normals, offsets = silhouettes.normals[useful], silhouettes.offsets[useful]
-    inside = (np.einsum("rj,mkj->rmk", hits, normals) - offsets[None]).min(axis=-1) >= -tolerance
+        return inside, nearer
+    lo, hi = lo[useful], hi[useful]
+    within = (np.einsum("rj,mkj->rmk", hits, silhouettes.normals[useful]) - silhouettes.offsets[useful][None]).min(
+        axis=-1
+    ) >= -tolerance
+    within &= ((hits[:, None, :] >= lo[None]) & (hits[:, None, :] <= hi[None])).all(axis=-1)
+    inside = within.any(axis=1)
     if nearer_than is not None:
-        inside &= silhouettes.depth[useful][None, :] > np.asarray(nearer_than)[:, None]
-    return inside.any(axis=1)
+        nearer = (within & (silhouettes.depth[useful][None, :] > np.asarray(nearer_than)[:, None])).any(axis=1)
+    return inside, nearer
 
 
 def twins(origins, widths, *, distance_px: float, width_ratio: float, among=None) -> np.ndarray:

@@ -32,7 +32,7 @@ from ..base_mesh.boundaries import (
     pixel_values,
 )
 from .additions import apply_additions
-from .contacts import ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
+from .contacts import DEPTH_DECIMALS, ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
 from .marks import part_edges
 from .occlusion import Silhouettes, covered, hidden_hits, part_silhouette, polyline_distance, twins
 from .regions import RegionMap, region_map
@@ -200,7 +200,8 @@ def refine_view(
     diagonal = float(np.hypot(*field.shape))
     rays_o, rays_d = _rays(vb)
     toward = camera.depth(np.eye(3))
-    depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s)
+    # rounded, so that parts moved by whole pixels (one depth margin apart) compare alike in any batch
+    depth = np.round(camera.depth(positions.reshape(-1, 3)).reshape(c, s), DEPTH_DECIMALS)
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
     end_on = np.median(np.abs(tangents @ toward), axis=1) > _END_ON
@@ -214,10 +215,10 @@ def refine_view(
     stray, labels = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings, among=~frozen)
 
     warnings = []
-    outside = maps[0].outside_share(vb.origins)  # parts with marks: their own map
-    for p in np.flatnonzero([m is not maps[0] for m in maps]):
+    outside = np.zeros(c)
+    for p in np.flatnonzero(~frozen):  # a part with marks: its own map
         outside[p] = maps[p].outside_share(vb.origins[p : p + 1])[0]
-    for p in np.flatnonzero((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2)) & ~frozen):
+    for p in np.flatnonzero((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))):
         warnings.append(
             f"part {parts[p].name!r}: in the {view} view its skeleton lies mostly outside any closed outline, "
             "so lines inside it are not told apart from its outline (close the outline with an edge mark)"
