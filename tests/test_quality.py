@@ -19,16 +19,16 @@ sys.path.insert(0, str(BENCHMARKS))
 import quality  # noqa: E402
 
 #: (case, document) -> floors: silhouette IoU front, side, volume IoU, and a ceiling on Chamfer distance, each
-#: just under what benchmarks/quality.py measured on 2026-12-13 (docs/quality.md): a smooth human in T-pose, a
-#: smooth quadruped, a low-poly toy (not closed: voxel volume IoU); the whole pipeline (``refine=True``) on the
-#: document with alignment strokes only and on the one with refinement strokes
+#: just under what benchmarks/quality.py measured (docs/quality.md, raised with the refined search's dip pass):
+#: a smooth human in T-pose, a smooth quadruped, a low-poly toy (not closed: voxel volume IoU); the whole
+#: pipeline (``refine=True``) on the document with alignment strokes only and on the one with refinement strokes
 FLOORS = {
-    ("human_man", "doc.json"): {"front": 0.95, "side": 0.885, "volume": 0.785, "chamfer": 0.0050},
-    ("human_man", "doc_refined.json"): {"front": 0.95, "side": 0.885, "volume": 0.785, "chamfer": 0.0050},
-    ("spot", "doc.json"): {"front": 0.91, "side": 0.915, "volume": 0.795, "chamfer": 0.0123},
-    ("spot", "doc_refined.json"): {"front": 0.91, "side": 0.93, "volume": 0.80, "chamfer": 0.0122},
-    ("platformer", "doc.json"): {"front": 0.93, "side": 0.75, "volume": 0.585, "chamfer": 0.0182},
-    ("platformer", "doc_refined.json"): {"front": 0.925, "side": 0.955, "volume": 0.77, "chamfer": 0.0142},
+    ("human_man", "doc.json"): {"front": 0.95, "side": 0.90, "volume": 0.80, "chamfer": 0.0046},
+    ("human_man", "doc_refined.json"): {"front": 0.95, "side": 0.90, "volume": 0.80, "chamfer": 0.0046},
+    ("spot", "doc.json"): {"front": 0.91, "side": 0.93, "volume": 0.805, "chamfer": 0.0118},
+    ("spot", "doc_refined.json"): {"front": 0.91, "side": 0.935, "volume": 0.805, "chamfer": 0.0119},
+    ("platformer", "doc.json"): {"front": 0.945, "side": 0.97, "volume": 0.775, "chamfer": 0.0137},
+    ("platformer", "doc_refined.json"): {"front": 0.945, "side": 0.96, "volume": 0.775, "chamfer": 0.0138},
 }
 
 

@@ -85,15 +85,23 @@ def test_an_edge_mark_draws_a_missing_line():
     np.testing.assert_allclose(g.radii[rows(g, 0.6, 1.4), 0], 0.1, rtol=0.05)
 
 
-def test_a_line_that_reaches_the_outline_counts_until_a_background_mark_erases_it():
-    g = solved(tube_document(CREASE)).geometry["p"]
-    crossing = rows(g, 0.88, 1.02)
-    assert np.abs(g.radii[crossing, 0] / RADIUS - 1).max() > 0.2  # not a stray line: it touches the outline
-    erase = np.array([[0.225, 1.025], [0.05, 0.85]])  # stops 5 pixels short of the outline
-    result = solved(tube_document(CREASE, marks=[("front", erase, "background", 4.0)]))
-    g = result.geometry["p"]
+def test_a_line_that_reaches_the_outline_is_passed_where_it_is_a_short_dip():
+    base = reconstruct(tube_document(CREASE), refine=False).geometry["p"]
+    crossing = rows(base, 0.88, 1.02)
+    assert np.abs(base.radii[crossing, 0] / RADIUS - 1).max() > 0.2  # Eq. 3 stops at the crease
+    # not a stray line (it touches the outline), but a short dip in the profile: passed
+    result = solved(tube_document(CREASE))
     assert result.warnings == []
+    np.testing.assert_allclose(result.geometry["p"].radii[crossing, 0], RADIUS, rtol=0.04)
+    erase = np.array([[0.225, 1.025], [0.05, 0.85]])  # a background mark stopping 5 pixels short of the outline
+    g = solved(tube_document(CREASE, marks=[("front", erase, "background", 4.0)])).geometry["p"]
     np.testing.assert_allclose(g.radii[crossing, 0], RADIUS, rtol=0.04)
+
+
+def test_a_line_that_reaches_the_outline_and_runs_along_the_part_counts():
+    line = np.array([[0.25, 1.5], [0.12, 1.35], [0.12, 0.45]])  # along more than half the part
+    g = solved(tube_document(line)).geometry["p"]
+    np.testing.assert_allclose(g.radii[rows(g, 0.5, 1.3), 0], 0.12, rtol=0.05)
 
 
 def test_an_open_outline_is_reported_and_an_edge_mark_closes_it():

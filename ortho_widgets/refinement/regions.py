@@ -97,6 +97,11 @@ class RegionMap:
         row, col, inside = self._pixels(points)
         return np.where(inside, self.paper[row, col], self.root)
 
+    def labels_at(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """(...) ink and paper labels under (..., 2) pixel points: :meth:`ink_at` and :meth:`paper_at`."""
+        row, col, inside = self._pixels(points)
+        return np.where(inside, self.ink[row, col], 0), np.where(inside, self.paper[row, col], self.root)
+
     def part_regions(self, origins, *, share: float, min_seeds: int) -> np.ndarray:
         """Which paper components make up each part's region.
 

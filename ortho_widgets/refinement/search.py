@@ -9,7 +9,11 @@ to the farthest:
    nearer part (:mod:`.occlusion`) is passed, and the ray marches on (at most
    ``settings.max_crossings`` times; past an occluder only as far as the part's visible boundary makes
    plausible). A hit on an edge mark is always kept;
-3. the part's addition strokes replace its boundary where they lie (:mod:`.additions`).
+3. a hit that makes a short dip in its side's boundary profile along the skeleton (a line crossing the
+   part: a crease, an eye) is moved on to a line beyond it near the profile (:func:`pass_dips`), never
+   past a line bordering the drawing's outside (the character's silhouette); this runs on every part's
+   own hits first, and again after step 2 on a part whose rays passed an occluder;
+4. the part's addition strokes replace its boundary where they lie (:mod:`.additions`).
 
 Nearest parts go first so that, when a farther part asks whose outline its ray stopped on, the nearer
 parts' outlines are already their refined ones. Sources are recorded per sample
@@ -22,6 +26,7 @@ Pixel ``(x, y)``: x right, y down.
 from __future__ import annotations
 
 import numpy as np
+from scipy import ndimage
 
 from ..base_mesh.boundaries import (
     EdgeField,
@@ -40,6 +45,8 @@ from .settings import RefinementSettings
 #: (px) a resumed march starts this far past the ink it leaves: beyond the reach of the march's own
 #: look-back for a line's centre, so that it cannot find the line it left again
 _PAST_INK = 3.0
+#: (px) spacing of the reads along a ray past a dip
+_STEP = 0.5
 #: (px) ink labels are also read this far before and after a hit (a line centre between two pixels)
 _PROBE = 0.75
 #: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
@@ -122,6 +129,109 @@ def _continuation_reach(distance, visible, fallback: float) -> np.ndarray:
         seen = visible[side::2]
         reach[side::2] = np.interp(index, index[seen], distance[side::2][seen]) if seen.any() else fallback
     return reach
+
+
+def closed_profile(distance, window: int) -> np.ndarray:
+    """(..., s, 2) each side's boundary profile, closed along the skeleton over ``window`` samples.
+
+    A grey-level closing (the running maximum, then the running minimum, of the (..., s, 2) hits; NaN
+    is no hit and ignored; the ends are held): a dip narrower than the window is filled to the lower of
+    the levels on its two sides, a narrowing at least as long as the window is kept, and nothing ever
+    comes out lower than the hits. NaN where the window held no hit.
+    """
+    distance = np.asarray(distance, dtype=np.float64)
+    up = ndimage.maximum_filter1d(np.where(np.isnan(distance), -np.inf, distance), window, axis=-2, mode="nearest")
+    closed = ndimage.minimum_filter1d(np.where(np.isneginf(up), np.inf, up), window, axis=-2, mode="nearest")
+    closed[np.isinf(closed)] = np.nan
+    return closed
+
+
+def dips(distance, settings: RefinementSettings) -> tuple[np.ndarray, np.ndarray]:
+    """Which hits are short dips in their side's boundary profile (a line crossing the part, a crease).
+
+    ``distance`` (..., s, 2): accepted hits. Returns the (..., s, 2) bool hits shorter than
+    ``settings.dip_ratio`` times the closed profile (:func:`closed_profile` over the odd number of samples
+    nearest to ``settings.dip_span`` times s), and that (..., s, 2) profile.
+    """
+    s = np.shape(distance)[-2]
+    profile = closed_profile(distance, 2 * int(settings.dip_span * s / 2) + 1)
+    return distance < settings.dip_ratio * profile, profile
+
+
+def pass_dips(
+    field, regions: RegionMap, marked, origins, directions, distance, short, profile, settings: RefinementSettings
+):
+    """Move the hits of short dips (:func:`dips`) on to a line beyond them near their side's profile.
+
+    Parameters
+    ----------
+    field, regions, marked : the part's edges, their :class:`RegionMap` and its edge-mark pixels (or None)
+    origins, directions : (r, 2) float, the part's rays, +m and -m interleaved; distance : (r,) float, the
+        accepted hits (NaN: none)
+    short, profile : (r,) bool and float, :func:`dips` of ``distance``
+
+    Returns
+    -------
+    distance : (r,) float, each dip replaced by the centre of the first line beyond it whose centre lies
+        within ``settings.dip_tolerance`` of the profile (plus 3 px), when the ray meets one before the
+        outside of the drawing (a line bordering it is the character's silhouette: never passed) and
+        after at most ``settings.max_crossings`` lines; a dip on an edge mark, or with no such line, keeps
+        its hit. The ray is read every half pixel, in one pass for all dips.
+    """
+    distance = distance.copy()
+    ray = np.flatnonzero(short)
+    if marked is not None and ray.size:
+        on_mark, inside = pixel_values(marked, origins[ray] + distance[ray, None] * directions[ray])
+        ray = ray[~(on_mark & inside)]
+    if not ray.size:
+        return distance
+    target = profile[ray]
+    limit = (1.0 + settings.dip_tolerance) * target + _PAST_INK
+    # read from the dip's own line (the first run of ink) to the limit
+    along = distance[ray, None] + np.arange(0.0, float((limit - distance[ray]).max()) + _STEP, _STEP)[None, :]
+    ink, paper = regions.labels_at(origins[ray, None] + along[..., None] * directions[ray, None])
+    ink = (ink > 0) & (along <= limit[:, None])
+    outside = np.logical_or.accumulate(paper == regions.root, axis=1)
+    begins, ends = ink.copy(), ink.copy()
+    begins[:, 1:] &= ~ink[:, :-1]
+    ends[:, :-1] &= ~ink[:, 1:]
+    rows = np.arange(len(ray))[:, None]
+    begun = np.maximum.accumulate(np.where(begins, np.arange(ink.shape[1]), 0), axis=1)  # where each run began
+    centre = 0.5 * (along[rows, begun] + along)
+    crossed = np.cumsum(begins, axis=1)  # the dip's own line is the first
+    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & ~outside[rows, begun]
+    good &= (crossed >= 2) & (crossed <= settings.max_crossings + 1)
+    found = good.any(axis=1)
+    distance[ray[found]] = centre[found, np.argmax(good[found], axis=1)]
+    return distance
+
+
+def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: RefinementSettings) -> None:
+    """:func:`pass_dips` for every part, in place: one read for all the parts sharing the view's edges.
+
+    ``fields``, ``maps``, ``edges``: each of the c parts' edges, :class:`RegionMap` and
+    :class:`~ortho_widgets.refinement.marks.PartEdges` (or None); ``origins``, ``directions`` (c, 2 s, 2)
+    its rays; ``distance`` (c, s, 2) its hits, updated.
+    """
+    s = distance.shape[1]
+    short, profile = dips(distance, settings)
+    groups: dict[int, list[int]] = {}
+    for p in np.flatnonzero(short.any(axis=(1, 2))):
+        groups.setdefault(id(fields[p]), []).append(p)
+    for members in groups.values():
+        first = members[0]
+        marked = None if edges[first] is None else edges[first].marked
+        distance[members] = pass_dips(
+            fields[first],
+            maps[first],
+            marked,
+            origins[members].reshape(-1, 2),
+            directions[members].reshape(-1, 2),
+            distance[members].reshape(-1),
+            short[members].reshape(-1),
+            profile[members].reshape(-1),
+            settings,
+        ).reshape(len(members), s, 2)
 
 
 def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
@@ -246,7 +356,10 @@ def refine_view(
             )
         return silhouettes[q]
 
-    # 3. nearest part first; a part with nothing to pass and no strokes keeps its first hits
+    # 3. dips: lines crossing a part, passed on every part's own hits before any part hides another
+    pass_all_dips(fields, maps, edges, rays_o, rays_d, vb.distance, settings)
+
+    # 4. nearest part first; a part with nothing to pass and no strokes keeps its first hits
     first_stray = [stray[p][labels[p]].any() for p in range(c)]
     # parts at one depth (two drawn with the same front stroke, seen from the side) go in document order,
     # also when their depths differ by round-off (a part reconstructed alone, the others from context)
@@ -279,6 +392,20 @@ def refine_view(
             diagonal=diagonal,
             estimate=estimate if np.isfinite(estimate) else diagonal,
         )
+        if passed.any():
+            # lines seen past an occluder make dips of their own
+            short, profile = dips(distance.reshape(s, 2), settings)
+            distance = pass_dips(
+                fields[p],
+                maps[p],
+                None if edges[p] is None else edges[p].marked,
+                rays_o[p],
+                rays_d[p],
+                distance,
+                short.reshape(-1),
+                profile.reshape(-1),
+                settings,
+            )
         if caps[p]:
             # a line under the part's own erosion stroke is its cap's outline, not its side: the width
             # there comes from the samples before the cap
@@ -304,7 +431,7 @@ def refine_view(
                 f"part {parts[p].name!r}: {occluded:.0%} of its {view} boundary is hidden behind nearer parts; "
                 "interpolated (draw the hidden outline as an addition stroke)"
             )
-        # 4. additions
+        # 5. additions
         if additions[p]:
             apply_additions(
                 additions[p],

@@ -29,6 +29,12 @@ class RefinementSettings:
     occluded_reach : past an occluder a ray searches at most this many times the part's visible
         boundary distance around its sample on that side
 
+    dip_span : share of a part's samples over which each side's boundary profile is closed (grey-level
+        closing along the skeleton): a narrowing shorter than that is a dip candidate, a longer one is kept
+    dip_ratio : a hit shorter than this times the closed profile is a dip (a line crossing the part), and
+        its ray reads on to a line near the profile ...
+    dip_tolerance : ... whose centre lies within this share of the profile (plus 3 px)
+
     Addition strokes (:mod:`~ortho_widgets.refinement.additions`)
 
     addition_window : a ray's crossing with an addition stroke counts for its skeleton sample when the
@@ -60,6 +66,9 @@ class RefinementSettings:
     twin_distance_px: float = 4.0
     twin_width_ratio: float = 1.3
     occluded_reach: float = 1.5
+    dip_span: float = 0.5
+    dip_ratio: float = 0.8
+    dip_tolerance: float = 0.2
     addition_window: int = 2
     weight_edge: float = 1.0
     weight_addition: float = 4.0
