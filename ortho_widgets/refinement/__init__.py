@@ -19,7 +19,7 @@ import numpy as np
 from ..geometry.cameras import VIEW_NAMES
 from .erosion import cap_samples, erode_caps
 from .fit import contour_residuals, fit_radii
-from .search import refine_view, search_marks
+from .search import first_hits, refine_view
 from .settings import SETTINGS, RefinementSettings
 
 __all__ = ["SETTINGS", "RefinementSettings", "refine_boundaries", "refine_meshes", "refine_sections"]
@@ -57,7 +57,9 @@ def refine_boundaries(
     and are not searched again.
     """
     frozen = np.zeros(len(parts), bool) if frozen is None else np.asarray(frozen, bool)
-    edges = {view: search_marks(view, fields[view], parts, boundaries[view], frozen=frozen) for view in VIEW_NAMES}
+    edges = {
+        view: first_hits(view, fields[view], parts, boundaries[view], settings, frozen=frozen) for view in VIEW_NAMES
+    }
     for view in VIEW_NAMES:
         boundaries[view].first = boundaries[view].distance.copy()
     widths = {view: _widths(boundaries[view]) for view in VIEW_NAMES}

@@ -5,11 +5,16 @@ stops every ray at the first line it crosses. Here, part by part, from the part 
 to the farthest:
 
 1. a part with marks in the view searches its own copy of the edges (:mod:`.marks`);
-2. each hit is classified: a stray line inside the part's region (:mod:`.regions`) or the outline of a
+2. a hit that makes a short dip in its side's boundary profile along the skeleton (a line crossing the
+   part: a crease, an eye) is moved on to a line beyond it near the profile (:func:`pass_dips`), never
+   past a line bordering the drawing's outside (the character's silhouette). Steps 1 and 2 use the
+   part alone (:func:`first_hits`): their result, the part's *first hits*, is what the others read of
+   it before its turn;
+3. each hit is classified: a stray line inside the part's region (:mod:`.regions`) or the outline of a
    nearer part (:mod:`.occlusion`) is passed, and the ray marches on (at most
    ``settings.max_crossings`` times; past an occluder only as far as the part's visible boundary makes
-   plausible). A hit on an edge mark is always kept;
-3. the part's addition strokes replace its boundary where they lie (:mod:`.additions`).
+   plausible), its dips passed again where it passed an occluder. A hit on an edge mark is always kept;
+4. the part's addition strokes replace its boundary where they lie (:mod:`.additions`).
 
 Nearest parts go first so that, when a farther part asks whose outline its ray stopped on, the nearer
 parts' outlines are already their refined ones. Sources are recorded per sample
@@ -22,6 +27,7 @@ Pixel ``(x, y)``: x right, y down.
 from __future__ import annotations
 
 import numpy as np
+from scipy import ndimage
 
 from ..base_mesh.boundaries import (
     EdgeField,
@@ -41,6 +47,8 @@ from .settings import RefinementSettings
 #: (px) a resumed march starts this far past the ink it leaves: beyond the reach of the march's own
 #: look-back for a line's centre, so that it cannot find the line it left again
 _PAST_INK = 3.0
+#: (px) spacing of the reads along a ray past a dip
+_STEP = 0.5
 #: (px) ink labels are also read this far before and after a hit (a line centre between two pixels)
 _PROBE = 0.75
 #: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
@@ -122,6 +130,109 @@ def _continuation_reach(distance, visible, fallback: float) -> np.ndarray:
     return reach
 
 
+def closed_profile(distance, window: int) -> np.ndarray:
+    """(..., s, 2) each side's boundary profile, closed along the skeleton over ``window`` samples.
+
+    A grey-level closing (the running maximum, then the running minimum, of the (..., s, 2) hits; NaN
+    is no hit and ignored; the ends are held): a dip narrower than the window is filled to the lower of
+    the levels on its two sides, a narrowing at least as long as the window is kept, and nothing ever
+    comes out lower than the hits. NaN where the window held no hit.
+    """
+    distance = np.asarray(distance, dtype=np.float64)
+    up = ndimage.maximum_filter1d(np.where(np.isnan(distance), -np.inf, distance), window, axis=-2, mode="nearest")
+    closed = ndimage.minimum_filter1d(np.where(np.isneginf(up), np.inf, up), window, axis=-2, mode="nearest")
+    closed[np.isinf(closed)] = np.nan
+    return closed
+
+
+def dips(distance, settings: RefinementSettings) -> tuple[np.ndarray, np.ndarray]:
+    """Which hits are short dips in their side's boundary profile (a line crossing the part, a crease).
+
+    ``distance`` (..., s, 2): accepted hits. Returns the (..., s, 2) bool hits shorter than
+    ``settings.dip_ratio`` times the closed profile (:func:`closed_profile` over the odd number of samples
+    nearest to ``settings.dip_span`` times s), and that (..., s, 2) profile.
+    """
+    s = np.shape(distance)[-2]
+    profile = closed_profile(distance, 2 * int(settings.dip_span * s / 2) + 1)
+    return distance < settings.dip_ratio * profile, profile
+
+
+def pass_dips(
+    field, regions: RegionMap, marked, origins, directions, distance, short, profile, settings: RefinementSettings
+):
+    """Move the hits of short dips (:func:`dips`) on to a line beyond them near their side's profile.
+
+    Parameters
+    ----------
+    field, regions, marked : the part's edges, their :class:`RegionMap` and its edge-mark pixels (or None)
+    origins, directions : (r, 2) float, the part's rays, +m and -m interleaved; distance : (r,) float, the
+        accepted hits (NaN: none)
+    short, profile : (r,) bool and float, :func:`dips` of ``distance``
+
+    Returns
+    -------
+    distance : (r,) float, each dip replaced by the centre of the first line beyond it whose centre lies
+        within ``settings.dip_tolerance`` of the profile (plus 3 px), when the ray meets one before the
+        outside of the drawing (a line bordering it is the character's silhouette: never passed) and
+        after at most ``settings.max_crossings`` lines; a dip on an edge mark, or with no such line, keeps
+        its hit. The ray is read every half pixel, in one pass for all dips.
+    """
+    distance = distance.copy()
+    ray = np.flatnonzero(short)
+    if marked is not None and ray.size:
+        on_mark, inside = pixel_values(marked, origins[ray] + distance[ray, None] * directions[ray])
+        ray = ray[~(on_mark & inside)]
+    if not ray.size:
+        return distance
+    target = profile[ray]
+    limit = (1.0 + settings.dip_tolerance) * target + _PAST_INK
+    # read from the dip's own line (the first run of ink) to the limit
+    along = distance[ray, None] + np.arange(0.0, float((limit - distance[ray]).max()) + _STEP, _STEP)[None, :]
+    ink, paper = regions.labels_at(origins[ray, None] + along[..., None] * directions[ray, None])
+    ink = (ink > 0) & (along <= limit[:, None])
+    outside = np.logical_or.accumulate(paper == regions.root, axis=1)
+    begins, ends = ink.copy(), ink.copy()
+    begins[:, 1:] &= ~ink[:, :-1]
+    ends[:, :-1] &= ~ink[:, 1:]
+    rows = np.arange(len(ray))[:, None]
+    begun = np.maximum.accumulate(np.where(begins, np.arange(ink.shape[1]), 0), axis=1)  # where each run began
+    centre = 0.5 * (along[rows, begun] + along)
+    crossed = np.cumsum(begins, axis=1)  # the dip's own line is the first
+    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & ~outside[rows, begun]
+    good &= (crossed >= 2) & (crossed <= settings.max_crossings + 1)
+    found = good.any(axis=1)
+    distance[ray[found]] = centre[found, np.argmax(good[found], axis=1)]
+    return distance
+
+
+def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: RefinementSettings) -> None:
+    """:func:`pass_dips` for every part, in place: one read for all the parts sharing the view's edges.
+
+    ``fields``, ``maps``, ``edges``: each of the c parts' edges, :class:`RegionMap` and
+    :class:`~ortho_widgets.refinement.marks.PartEdges` (or None); ``origins``, ``directions`` (c, 2 s, 2)
+    its rays; ``distance`` (c, s, 2) its hits, updated.
+    """
+    s = distance.shape[1]
+    short, profile = dips(distance, settings)
+    groups: dict[int, list[int]] = {}
+    for p in np.flatnonzero(short.any(axis=(1, 2))):
+        groups.setdefault(id(fields[p]), []).append(p)
+    for members in groups.values():
+        first = members[0]
+        marked = None if edges[first] is None else edges[first].marked
+        distance[members] = pass_dips(
+            fields[first],
+            maps[first],
+            marked,
+            origins[members].reshape(-1, 2),
+            directions[members].reshape(-1, 2),
+            distance[members].reshape(-1),
+            short[members].reshape(-1),
+            profile[members].reshape(-1),
+            settings,
+        ).reshape(len(members), s, 2)
+
+
 def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
     """(c, 2 s, 2) origins and unit directions of every part's rays, +m and -m interleaved."""
     c, s = vb.origins.shape[:2]
@@ -131,23 +242,39 @@ def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
     return origins, directions
 
 
-def search_marks(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, *, frozen=None) -> list:
-    """Step 1 of the module: each part with marks in the view searches (Eq. 3) its own copy of the edges.
+def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, settings, *, frozen=None) -> list:
+    """Steps 1 and 2 of the module, for each part not ``frozen``: its first hits on its own edges.
 
-    ``boundaries.distance`` of those parts is replaced by their first hits on their own edges, in place.
+    A part with marks in the view searches (Eq. 3) its own copy of the edges; then every part's short
+    dips are passed (:func:`pass_all_dips`). ``boundaries.distance`` is updated in place. These hits
+    depend on the part alone: they are what other parts' refinement reads of it before its turn.
     Returns c :class:`~ortho_widgets.refinement.marks.PartEdges` or None (no marks, or ``frozen``).
     """
     c, s = boundaries.origins.shape[:2]
     frozen = np.zeros(c, bool) if frozen is None else frozen
-    marked = [p for p, part in enumerate(parts) if not frozen[p] and _in_view(getattr(part, "marks", None), view)]
     edges = [None] * c
-    if not marked:
+    own = np.flatnonzero(~frozen)
+    if not own.size:
         return edges
     rays_o, rays_d = _rays(boundaries)
     diagonal = float(np.hypot(*field.shape))
-    for p in marked:
-        edges[p] = part_edges(field, _in_view(parts[p].marks, view))
-        boundaries.distance[p] = march_to_edges(edges[p].field, rays_o[p], rays_d[p], diagonal).reshape(s, 2)
+    for p in own:
+        marks = _in_view(getattr(parts[p], "marks", None), view)
+        if marks:
+            edges[p] = part_edges(field, marks)
+            boundaries.distance[p] = march_to_edges(edges[p].field, rays_o[p], rays_d[p], diagonal).reshape(s, 2)
+    fields = [field if edges[p] is None else edges[p].field for p in own]
+    distance = boundaries.distance[own]
+    pass_all_dips(
+        fields,
+        [region_map(f.mask) for f in fields],
+        [edges[p] for p in own],
+        rays_o[own],
+        rays_d[own],
+        distance,
+        settings,
+    )
+    boundaries.distance[own] = distance
     return edges
 
 
@@ -176,12 +303,12 @@ def refine_view(
     field : the view's edges
     parts : the c document parts, in the order of ``boundaries``
     boundaries : the view's :class:`ViewBoundaries`, distance holding each part's first hits
-        (:func:`search_marks` done); distance and source are updated
+        (:func:`first_hits` done); distance and source are updated
     positions, tangents : (c, s, 3) float, skeleton samples (world) and their unit tangents
     other_widths : (c,) float, each part's width in the other view (world units, NaN if unknown)
     capped : (c, s) bool, samples inside a cap that an erosion stroke redraws
         (:func:`~ortho_widgets.refinement.erosion.cap_samples`): left to the interpolation
-    edges : c :class:`~ortho_widgets.refinement.marks.PartEdges` or None, from :func:`search_marks`
+    edges : c :class:`~ortho_widgets.refinement.marks.PartEdges` or None, from :func:`first_hits`
     frozen : (c,) bool, parts refined already (by an earlier reconstruction): they are not searched
         again, and take their ``settled`` (distance, source), each (c, s, 2), when their turn comes, so
         that they hide and twin the others exactly as in a run that refines them
@@ -224,7 +351,7 @@ def refine_view(
             "so lines inside it are not told apart from its outline (close the outline with an edge mark)"
         )
 
-    # 2. occlusion: which parts may hide which (nearer somewhere, overlapping, not twins)
+    # 3. occlusion: which parts may hide which (nearer somewhere, overlapping, not twins)
     twin = twins(
         vb.origins,
         other_widths,
@@ -250,7 +377,7 @@ def refine_view(
             )
         return silhouettes[q]
 
-    # 3. nearest part first; a part with nothing to pass and no strokes keeps its first hits
+    # nearest part first; a part with nothing to pass and no strokes keeps its first hits
     probes = {
         p: np.column_stack((points[p][found], np.broadcast_to(depth[p][:, None], found.shape)[found]))
         for p in np.flatnonzero(~frozen)
@@ -286,6 +413,20 @@ def refine_view(
             diagonal=diagonal,
             estimate=estimate if np.isfinite(estimate) else diagonal,
         )
+        if passed.any():
+            # lines seen past an occluder make dips of their own
+            short, profile = dips(distance.reshape(s, 2), settings)
+            distance = pass_dips(
+                fields[p],
+                maps[p],
+                None if edges[p] is None else edges[p].marked,
+                rays_o[p],
+                rays_d[p],
+                distance,
+                short.reshape(-1),
+                profile.reshape(-1),
+                settings,
+            )
         if caps[p]:
             # a line under the part's own erosion stroke is its cap's outline, not its side: the width
             # there comes from the samples before the cap
@@ -324,7 +465,7 @@ def refine_view(
         if not np.array_equal(before, vb.distance[p], equal_nan=True):
             silhouettes.pop(p, None)  # its silhouette changed: recomputed if it hides a later part
 
-    # 5. what others read of each part, and where it reads them (for incremental updates)
+    # what others read of each part, and where it reads them (for incremental updates)
     vb.contacts = [None] * c
     for p in np.flatnonzero(~frozen):
         first = part_silhouette(p, vb.origins[p], vb.directions[p], vb.first[p], depth[p], end_height=end_height[p])
