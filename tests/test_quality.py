@@ -1,4 +1,4 @@
-"""Quality regression on three hand-annotated benchmark cases (``benchmarks/cases/``, ``docs/quality.md``).
+"""Quality regression on four hand-annotated benchmark cases (``benchmarks/cases/``, ``docs/quality.md``).
 
 Each case is reconstructed from its documents and compared with its ground-truth mesh by the same code that
 writes ``docs/quality.md`` (``benchmarks/quality.py``). The floors sit just under what that benchmark measured,
@@ -19,16 +19,18 @@ sys.path.insert(0, str(BENCHMARKS))
 import quality  # noqa: E402
 
 #: (case, document) -> floors: silhouette IoU front, side, volume IoU, and a ceiling on Chamfer distance, each
-#: just under what benchmarks/quality.py measured (docs/quality.md, raised with the refined search's dip pass):
-#: a smooth human in T-pose, a smooth quadruped, a low-poly toy (not closed: voxel volume IoU); the whole
+#: just under what benchmarks/quality.py measured (docs/quality.md, raised with the refined search's dip pass and
+#: the hand-placed strokes of quality2): a smooth human in T-pose, a smooth quadruped, a low-poly toy (not closed:
+#: voxel volume IoU), and the penguin's refined document (edge marks and erosion strokes on its feet); the whole
 #: pipeline (``refine=True``) on the document with alignment strokes only and on the one with refinement strokes
 FLOORS = {
     ("human_man", "doc.json"): {"front": 0.95, "side": 0.90, "volume": 0.80, "chamfer": 0.0046},
     ("human_man", "doc_refined.json"): {"front": 0.95, "side": 0.90, "volume": 0.80, "chamfer": 0.0046},
     ("spot", "doc.json"): {"front": 0.91, "side": 0.93, "volume": 0.805, "chamfer": 0.0118},
-    ("spot", "doc_refined.json"): {"front": 0.91, "side": 0.935, "volume": 0.805, "chamfer": 0.0119},
+    ("spot", "doc_refined.json"): {"front": 0.91, "side": 0.945, "volume": 0.815, "chamfer": 0.0111},
     ("platformer", "doc.json"): {"front": 0.945, "side": 0.97, "volume": 0.775, "chamfer": 0.0137},
     ("platformer", "doc_refined.json"): {"front": 0.945, "side": 0.96, "volume": 0.775, "chamfer": 0.0138},
+    ("penguin", "doc_refined.json"): {"front": 0.905, "side": 0.925, "volume": 0.86, "chamfer": 0.0083},
 }
 
 
