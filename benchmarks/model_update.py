@@ -3,8 +3,9 @@
 Each part of the bundled sample character in turn has its middle key point moved by one pixel (front
 view, epipolar lock on), back and forth; the model re-runs what the move touched and publishes the new
 meshes. Three models: the default (the moved part and the parts whose refinement reads it differently
-are reconstructed, the others standing in as context, so every mesh equals a full reconstruction's), ``follow_overlaps=False``
-(the moved part only) and ``refine=False`` (base meshes only); then the bytes the 3D preview sends per move.
+are reconstructed, the others standing in as context, so every mesh equals a full reconstruction's),
+``follow_overlaps=False`` (the moved part only) and ``refine=False`` (base meshes only); then the bytes
+the 3D preview sends per move.
 Prints the figures and writes them into docs/benchmarks.md (section "model_update"). Run from the repository
 root:
 
