@@ -211,17 +211,19 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
     if not len(hits) or not len(silhouettes):
         return inside, nearer
     lo, hi = silhouettes.lo - tolerance, silhouettes.hi + tolerance
-    useful = ((hi >= hits.min(axis=0)) & (lo <= hits.max(axis=0))).all(axis=1)
-    if not useful.any():
+    x, y = hits[:, :1], hits[:, 1:]
+    pair_hit, pair_quad = np.nonzero((x >= lo[:, 0]) & (x <= hi[:, 0]) & (y >= lo[:, 1]) & (y <= hi[:, 1]))
+    if not pair_hit.size:
         return inside, nearer
-    lo, hi = lo[useful], hi[useful]
-    within = (np.einsum("rj,mkj->rmk", hits, silhouettes.normals[useful]) - silhouettes.offsets[useful][None]).min(
-        axis=-1
-    ) >= -tolerance
-    within &= ((hits[:, None, :] >= lo[None]) & (hits[:, None, :] <= hi[None])).all(axis=-1)
-    inside = within.any(axis=1)
+    # each pair's distances inside its quadrilateral's four edges, element by element (the same for a hit
+    # however many others are asked with it)
+    normals, at = silhouettes.normals[pair_quad], hits[pair_hit]
+    margins = at[:, :1] * normals[..., 0] + at[:, 1:] * normals[..., 1] - silhouettes.offsets[pair_quad]
+    within = margins.min(axis=1) >= -tolerance
+    inside[pair_hit[within]] = True
     if nearer_than is not None:
-        nearer = (within & (silhouettes.depth[useful][None, :] > np.asarray(nearer_than)[:, None])).any(axis=1)
+        nearer_pair = within & (silhouettes.depth[pair_quad] > np.asarray(nearer_than)[pair_hit])
+        nearer[pair_hit[nearer_pair]] = True
     return inside, nearer
 
 
