@@ -84,12 +84,17 @@ class Camera:
         k = self.pixels_per_unit
         return np.column_stack((d @ self.horizontal_axis * k, -d[:, 1] * k))
 
+    @property
+    def toward(self) -> np.ndarray:
+        """(3,) float: the world direction toward this camera: front +Z; side +X (its picture's right is
+        -Z, so it stands on +X), or -X when flipped."""
+        if self.name == "front":
+            return np.array([0.0, 0.0, 1.0])
+        return np.array([-1.0 if self.flip else 1.0, 0.0, 0.0])
+
     def depth(self, points) -> np.ndarray:
-        """(n,) distance toward this camera (larger is nearer): front +Z; side +X (its picture's right is -Z,
-        so it stands on +X), or -X when flipped."""
-        v = _as_points(points, 3, "points")
-        toward_camera = np.cross(self.horizontal_axis, [0.0, 1.0, 0.0])
-        return v @ toward_camera
+        """(n,) distance toward this camera (larger is nearer; see :attr:`toward`)."""
+        return _as_points(points, 3, "points") @ self.toward
 
     def pixel_row(self, y_world) -> np.ndarray:
         """World Y -> pixel row (the epipolar line of a point is this row in the other view)."""

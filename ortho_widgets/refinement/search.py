@@ -326,7 +326,7 @@ def refine_view(
     vb.hidden = np.full((c, s, 2, 2), np.nan)
     diagonal = float(np.hypot(*field.shape))
     rays_o, rays_d = _rays(vb)
-    toward = camera.depth(np.eye(3))
+    toward = camera.toward
     # rounded, so that parts moved by whole pixels (one depth margin apart) compare alike in any batch
     depth = np.round(camera.depth(positions.reshape(-1, 3)).reshape(c, s), DEPTH_DECIMALS)
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken

@@ -83,7 +83,7 @@ def line_pixels(
     normals = np.cross(triangles[:, 1] - triangles[:, 0], triangles[:, 2] - triangles[:, 0])
     length = np.linalg.norm(normals, axis=1, keepdims=True)
     normals = np.divide(normals, length, out=np.zeros_like(normals), where=length > 0)
-    toward_camera = camera.depth(np.eye(3))
+    toward_camera = camera.toward
     normals *= np.where(normals @ toward_camera < 0, -1.0, 1.0)[:, None]
     gradient = _depth_gradients(camera.project(vertices)[faces], camera.depth(vertices)[faces])
     cos_crease = np.cos(np.radians(crease_angle))
