@@ -90,10 +90,11 @@ class Model(HasTraits):
     doc : :class:`~ortho_widgets.document.Document` (copied: the model owns its documents)
     samples, ring : the meshes' resolution (cross-sections along a skeleton, vertices per section)
     refine : run the local refinement (additions, erosions, marks, occlusion)
-    follow_overlaps : with ``refine``, re-run with a changed part the parts whose boundaries may depend on
-        it (transitively): those whose footprint overlaps its own, before or after the change, in a view
-        where it comes nearer to the camera (it may hide them); False re-runs the changed parts only. Every
-        re-run part sees the others as they are (``reconstruct(..., context=)``)
+    follow_overlaps : with ``refine``, re-run with a changed part the parts whose refinement reads
+        something else of it than before (:mod:`~ortho_widgets.refinement.contacts`), and theirs in turn
+        while a re-run part's refined boundary moves, so that every mesh equals a full reconstruction's;
+        False re-runs the changed parts only. Every re-run part sees the others as they are
+        (``reconstruct(..., context=)``)
 
     Every action applies and re-runs the touched parts synchronously, or is rejected with :attr:`error`
     set and nothing changed; inside :meth:`hold` actions apply to :attr:`document` at once and the meshes
