@@ -47,7 +47,7 @@ class PartGeometry:
         its marks applied; NaN: none): what the refinement starts from, and all that other parts'
         refinement reads of this part before its own turn
     first_points : dict view -> (s, 2, 2) pixel positions of those first hits
-    contacts : dict view -> what other parts' refinement reads of this part and where this part's reads
+    contacts : dict view -> what other parts' refinement reads of this part and where this part reads
         them (:class:`~ortho_widgets.refinement.contacts.Contacts`; None without refinement)
     """
 
