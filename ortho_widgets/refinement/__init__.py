@@ -2,8 +2,9 @@
 
 :func:`~ortho_widgets.reconstruct.reconstruct` calls three hooks, in this order:
 
-* :func:`refine_boundaries` after the base search (Eq. 3): marks, region-based extraction, occlusion,
-  addition strokes, per view (:mod:`.search`);
+* :func:`refine_boundaries` after the base search (Eq. 3): marks, dips, region-based extraction,
+  occlusion, addition strokes, per view (:mod:`.search`); it records what each part's search read of the
+  others (:mod:`.contacts`), which incremental updates use to re-run exactly the parts that need it;
 * :func:`refine_sections` after the base mesh's semi-axes: Eq. 5 with cubic B-spline sections
   (:mod:`.fit`, :mod:`.sections`);
 * :func:`refine_meshes` after meshing: erosion strokes deform end caps by Laplacian editing
