@@ -5,6 +5,7 @@ from __future__ import annotations
 import ast
 import copy
 import inspect
+import os
 from pathlib import Path
 from unittest import mock
 
@@ -615,8 +616,21 @@ def perform(model, action, drawings, fatter) -> bool:
     return model.undo() if kind == "undo" else model.redo()
 
 
+#: ``ORTHO_HUNT=N`` turns the undo/redo property test into a hunt: N fresh random sequences, each state checked
+#: against a full reconstruction (minutes per dozen); without it the test runs the same few sequences every time
+HUNT = int(os.environ.get("ORTHO_HUNT", "0"))
+
+
+def assert_equals_a_full_reconstruction(model):
+    fresh = Model(model.document, **REFINED)
+    assert list(model.parts) == list(fresh.parts)
+    for name, mesh in fresh.parts.items():
+        np.testing.assert_allclose(model.parts[name].vertices, mesh.vertices, atol=1e-9, err_msg=name)
+
+
 @settings(
-    max_examples=3,
+    max_examples=HUNT or 3,
+    derandomize=not HUNT,  # CI sees the same sequences every run; hunts look for new ones
     deadline=None,
     phases=[Phase.explicit, Phase.reuse, Phase.generate],  # shrinking 200
     suppress_health_check=[
@@ -645,19 +659,16 @@ def test_undo_and_redo_restore_every_document_exactly(drawings, fatter, actions)
             done.append(model.document.copy())
             undone.clear()
         assert model.document == done[-1]
+        if HUNT:
+            assert_equals_a_full_reconstruction(model)
     for expected in reversed(done[:-1]):
         assert model.undo()
         assert model.document == expected
     assert not model.undo() and model.document == initial
-    fresh = Model(initial, **REFINED)
-    for name, mesh in fresh.parts.items():
-        np.testing.assert_allclose(model.parts[name].vertices, mesh.vertices, atol=1e-9)
+    assert_equals_a_full_reconstruction(model)
     # redo runs through every change made and then through the undos still pending at the end
     for expected in done[1:] + undone[::-1]:
         assert model.redo()
         assert model.document == expected
     assert not model.redo()
-    rebuilt = Model(model.document, **REFINED)
-    assert list(model.parts) == list(rebuilt.parts)
-    for name, mesh in rebuilt.parts.items():
-        np.testing.assert_allclose(model.parts[name].vertices, mesh.vertices, atol=1e-9)
+    assert_equals_a_full_reconstruction(model)
