@@ -110,10 +110,19 @@ def readers(
     if n == 0:
         return np.zeros(0, bool)
     was, now = (_answers(candidates, tuple(positions), state, settings, margin) for state in (before, after))
-    probe_owner = np.repeat(np.arange(n), [len(c.probes) for c in candidates])
-    origin_owner = np.repeat(np.arange(n), [len(c.origins) for c in candidates])
+    probe_owner, origin_owner = _owners(candidates)
     owner = np.concatenate((probe_owner, probe_owner, origin_owner))  # the layout of :func:`_answers`
     return np.bincount(owner[was != now], minlength=n) > 0
+
+
+def _owners(candidates) -> tuple[np.ndarray, np.ndarray]:
+    """The candidate each of their concatenated probes, and each of their concatenated skeleton samples,
+    belongs to."""
+    index = np.arange(len(candidates))
+    return (
+        np.repeat(index, [len(c.probes) for c in candidates]),
+        np.repeat(index, [len(c.origins) for c in candidates]),
+    )
 
 
 #: answers of recent (candidates, part) states: the state before an edit was the state after the last one
@@ -132,9 +141,8 @@ def _answers(candidates, positions: tuple, state, settings: RefinementSettings, 
     if cached is not None:
         return cached[0]
     probes = np.concatenate([c.probes for c in candidates])
-    probe_owner = np.repeat(np.arange(len(candidates)), [len(c.probes) for c in candidates])
     origins = np.concatenate([c.origins for c in candidates])
-    origin_owner = np.repeat(np.arange(len(candidates)), [len(c.origins) for c in candidates])
+    probe_owner, origin_owner = _owners(candidates)
     hidden, doubled, origin_hidden = (np.zeros(len(a), bool) for a in (probes, probes, origins))
     if contacts is not None:
         occluder, twin, sees_first = _relations(candidates, positions, state, settings, margin)
@@ -143,10 +151,14 @@ def _answers(candidates, positions: tuple, state, settings: RefinementSettings, 
         origin_near = np.concatenate([c.depth for c in candidates]) + margin
         for first, silhouette in ((True, contacts.first), (False, contacts.final)):
             at = np.flatnonzero(involved[probe_owner] & (sees_first[probe_owner] == first))
-            inside, nearer = _coverage(probes[at], probe_near[at], silhouette, settings.outline_tolerance_px)
+            inside, nearer = coverage(
+                probes[at], silhouette, tolerance=settings.outline_tolerance_px, nearer_than=probe_near[at]
+            )
             hidden[at], doubled[at] = nearer & occluder[probe_owner[at]], inside & twin[probe_owner[at]]
             at = np.flatnonzero(occluder[origin_owner] & (sees_first[origin_owner] == first))
-            origin_hidden[at] = _coverage(origins[at], origin_near[at], silhouette, ROUND_OFF_PX)[1]
+            origin_hidden[at] = coverage(origins[at], silhouette, tolerance=ROUND_OFF_PX, nearer_than=origin_near[at])[
+                1
+            ]
     answers = np.concatenate((hidden, doubled, origin_hidden))
     if len(_ANSWERS) >= 64:
         _ANSWERS.pop(next(iter(_ANSWERS)))
@@ -182,20 +194,3 @@ def _relations(candidates, positions, state, settings: RefinementSettings, margi
     rank = np.empty(n + 1, np.intp)
     rank[order] = np.arange(n + 1)
     return occluder, twin[:n, n], rank[:n] < rank[n]
-
-
-def _coverage(points, nearer_than, silhouette: Silhouettes, tolerance: float):
-    """((k,) bool, (k,) bool): the (k, 2) ``points`` on or inside (``tolerance`` px) ``silhouette``, and
-    those where it is nearer there than ``nearer_than`` (k,), as the refinement decides
-    (:func:`~ortho_widgets.refinement.occlusion.coverage`); the points far from it are not asked."""
-    inside = np.zeros(len(points), bool)
-    nearer = inside.copy()
-    if not len(silhouette) or not len(points):
-        return inside, nearer
-    lo, hi = silhouette.lo.min(axis=0) - tolerance, silhouette.hi.max(axis=0) + tolerance
-    near = np.flatnonzero(((points >= lo) & (points <= hi)).all(axis=1))
-    if near.size:
-        inside[near], nearer[near] = coverage(
-            points[near], silhouette, tolerance=tolerance, nearer_than=nearer_than[near]
-        )
-    return inside, nearer
