@@ -94,10 +94,11 @@ def concatenate(meshes) -> trimesh.Trimesh:
     """Stack meshes into one (vertices and faces only, no merging)."""
     if not meshes:
         return trimesh.Trimesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), process=False)
-    counts = np.cumsum([0] + [len(m.vertices) for m in meshes[:-1]])
-    vertices = np.concatenate([m.vertices for m in meshes])
-    faces = np.concatenate([m.faces + offset for m, offset in zip(meshes, counts, strict=True)])
-    return trimesh.Trimesh(vertices, faces, process=False, validate=False)
+    # plain arrays: numpy operations on trimesh's tracked arrays cost several times as much
+    vertices = [np.asarray(m.vertices) for m in meshes]
+    offsets = np.cumsum([0] + [len(v) for v in vertices[:-1]]).tolist()
+    faces = np.concatenate([np.asarray(m.faces) + offset for m, offset in zip(meshes, offsets, strict=True)])
+    return trimesh.Trimesh(np.concatenate(vertices), faces, process=False, validate=False)
 
 
 _FIELDS: dict[int, tuple[np.ndarray, EdgeField]] = {}

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .occlusion import Silhouettes, coverage, twins
+from .occlusion import Silhouettes, coverage, twin_pairs
 from .settings import RefinementSettings
 
 #: depths (world units) are compared to this many decimals when ordering the parts nearest first
@@ -106,23 +106,63 @@ def readers(
     ``positions`` are the candidates' document positions (the tie-break of their turns); ``margin`` is
     the refinement's depth margin in world units for this view.
     """
-    n = len(candidates)
-    if n == 0:
+    if not candidates:
         return np.zeros(0, bool)
     was, now = (_answers(candidates, tuple(positions), state, settings, margin) for state in (before, after))
-    probe_owner, origin_owner = _owners(candidates)
-    owner = np.concatenate((probe_owner, probe_owner, origin_owner))  # the layout of :func:`_answers`
-    return np.bincount(owner[was != now], minlength=n) > 0
+    batch = _stacked(candidates)
+    owner = np.concatenate((batch.probe_owner, batch.probe_owner, batch.origin_owner))  # :func:`_answers`' layout
+    return np.bincount(owner[was != now], minlength=len(candidates)) > 0
 
 
-def _owners(candidates) -> tuple[np.ndarray, np.ndarray]:
-    """The candidate each of their concatenated probes, and each of their concatenated skeleton samples,
-    belongs to."""
+@dataclass(frozen=True)
+class _Stacked:
+    """Candidates' contacts, concatenated (probes, skeleton samples) and stacked (one row per candidate)."""
+
+    probes: np.ndarray
+    probe_depth: np.ndarray
+    probe_owner: np.ndarray
+    origins: np.ndarray
+    depth: np.ndarray
+    origin_owner: np.ndarray
+    rows: np.ndarray  # (n, s, 2) skeleton samples
+    width: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+    depth_low: np.ndarray
+    depth_high: np.ndarray
+    depth_mean: np.ndarray
+
+
+#: recent candidate lists, stacked: an edit re-runs a part or two, the others' contacts stay the same objects
+_STACKED: dict[tuple, tuple] = {}
+
+
+def _stacked(candidates) -> _Stacked:
+    key = tuple(map(id, candidates))
+    cached = _STACKED.get(key)
+    if cached is not None:
+        return cached[0]
     index = np.arange(len(candidates))
-    return (
+    depth = [c.depth for c in candidates]
+    stacked = _Stacked(
+        np.concatenate([c.probes for c in candidates]),
+        np.concatenate([c.probe_depth for c in candidates]),
         np.repeat(index, [len(c.probes) for c in candidates]),
+        np.concatenate([c.origins for c in candidates]),
+        np.concatenate(depth),
         np.repeat(index, [len(c.origins) for c in candidates]),
+        np.stack([c.origins for c in candidates]),
+        np.array([c.width for c in candidates]),
+        np.stack([c.lo for c in candidates]),
+        np.stack([c.hi for c in candidates]),
+        np.array([d.min() for d in depth]),
+        np.array([d.max() for d in depth]),
+        np.array([d.mean() for d in depth]),
     )
+    if len(_STACKED) >= 16:
+        _STACKED.pop(next(iter(_STACKED)))
+    _STACKED[key] = (stacked, candidates)  # the objects are kept so that their ids stay theirs
+    return stacked
 
 
 #: answers of recent (candidates, part) states: the state before an edit was the state after the last one
@@ -140,22 +180,21 @@ def _answers(candidates, positions: tuple, state, settings: RefinementSettings, 
     cached = _ANSWERS.get(key)
     if cached is not None:
         return cached[0]
-    probes = np.concatenate([c.probes for c in candidates])
-    origins = np.concatenate([c.origins for c in candidates])
-    probe_owner, origin_owner = _owners(candidates)
+    batch = _stacked(candidates)
+    probes, origins, probe_owner, origin_owner = batch.probes, batch.origins, batch.probe_owner, batch.origin_owner
     hidden, doubled, origin_hidden = (np.zeros(len(a), bool) for a in (probes, probes, origins))
     if contacts is not None:
-        occluder, twin, sees_first = _relations(candidates, positions, state, settings, margin)
+        occluder, twin, sees_first = _relations(batch, positions, state, settings, margin)
         involved = occluder | twin  # a candidate q may neither hide nor twin reads nothing of it
-        probe_near = np.concatenate([c.probe_depth for c in candidates]) + margin
-        origin_near = np.concatenate([c.depth for c in candidates]) + margin
+        probe_near = batch.probe_depth + margin
+        origin_near = batch.depth + margin
         for first, silhouette in ((True, contacts.first), (False, contacts.final)):
-            at = np.flatnonzero(involved[probe_owner] & (sees_first[probe_owner] == first))
+            at = np.flatnonzero((involved & (sees_first == first))[probe_owner])
             inside, nearer = coverage(
                 probes[at], silhouette, tolerance=settings.outline_tolerance_px, nearer_than=probe_near[at]
             )
             hidden[at], doubled[at] = nearer & occluder[probe_owner[at]], inside & twin[probe_owner[at]]
-            at = np.flatnonzero(occluder[origin_owner] & (sees_first[origin_owner] == first))
+            at = np.flatnonzero((occluder & (sees_first == first))[origin_owner])
             origin_hidden[at] = coverage(origins[at], silhouette, tolerance=ROUND_OFF_PX, nearer_than=origin_near[at])[
                 1
             ]
@@ -166,31 +205,29 @@ def _answers(candidates, positions: tuple, state, settings: RefinementSettings, 
     return answers
 
 
-def _relations(candidates, positions, state, settings: RefinementSettings, margin: float):
-    """(occluder, twin, sees_first), each (n,) bool, of the candidates and the part ``state`` (contacts,
-    position): it may hide them, it is their twin, their turn comes before its. None if it is None."""
+def _relations(batch: _Stacked, positions, state, settings: RefinementSettings, margin: float):
+    """(occluder, twin, sees_first), each (n,) bool, of the n stacked candidates and the part ``state``
+    (contacts, position): it may hide them, it is their twin, their turn comes before its."""
     contacts, position = state
-    if contacts is None:
-        return None
-    n = len(candidates)
-    batch = [*candidates, contacts]
-    twin = twins(
-        np.stack([c.origins for c in batch]),
-        np.array([c.width for c in batch]),
+    n = len(batch.width)
+    twin = twin_pairs(
+        batch.rows,
+        batch.width,
+        np.broadcast_to(contacts.origins, batch.rows.shape),
+        np.full(n, contacts.width),
         distance_px=settings.twin_distance_px,
         width_ratio=settings.twin_width_ratio,
-        among=np.arange(n + 1) == n,
     )
     occluder = occluder_matrix(
-        np.stack([c.lo for c in batch]),
-        np.stack([c.hi for c in batch]),
-        np.array([c.depth.min() for c in batch]),
-        np.array([c.depth.max() for c in batch]),
-        twin,
+        np.vstack((batch.lo, contacts.lo)),
+        np.vstack((batch.hi, contacts.hi)),
+        np.append(batch.depth_low, contacts.depth.min()),
+        np.append(batch.depth_high, contacts.depth.max()),
+        np.zeros((n + 1, n + 1), bool),
         tolerance=settings.outline_tolerance_px,
         margin=margin,
-    )[:n, n]
-    order = turn_order(np.array([c.depth.mean() for c in batch]), index=np.array([*positions, position]))
+    )[:n, n] & ~twin
+    order = turn_order(np.append(batch.depth_mean, contacts.depth.mean()), index=np.array([*positions, position]))
     rank = np.empty(n + 1, np.intp)
     rank[order] = np.arange(n + 1)
-    return occluder, twin[:n, n], rank[:n] < rank[n]
+    return occluder, twin, rank[:n] < rank[n]

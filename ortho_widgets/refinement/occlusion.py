@@ -247,21 +247,40 @@ def twins(origins, widths, *, distance_px: float, width_ratio: float, among=None
     twin = np.zeros((c, c), bool)
     if c < 2 or s < 2:
         return twin
-    w = np.asarray(widths, dtype=np.float64)
-    ratio = np.maximum(w[:, None], w[None, :]) / np.maximum(np.minimum(w[:, None], w[None, :]), 1e-12)
-    # cheap test first: the two skeletons' ends coincide (in either order)
-    ends = origins[:, [0, -1]]
-    same = np.linalg.norm(ends[:, None] - ends[None], axis=-1).max(axis=-1)
-    swapped = np.linalg.norm(ends[:, None] - ends[None, :, ::-1], axis=-1).max(axis=-1)
-    candidate = (np.minimum(same, swapped) <= distance_px) & (ratio <= width_ratio)
+    p, q = np.triu_indices(c, 1)
     if among is not None:
-        candidate &= np.asarray(among, bool)[:, None] | np.asarray(among, bool)[None, :]
-    np.fill_diagonal(candidate, False)
-    for p, q in zip(*np.nonzero(np.triu(candidate)), strict=True):
-        twin[p, q] = twin[q, p] = (
-            max(_farthest(origins[p], origins[q]), _farthest(origins[q], origins[p])) <= distance_px
-        )
+        among = np.asarray(among, bool)
+        tested = among[p] | among[q]
+        p, q = p[tested], q[tested]
+    w = np.asarray(widths, dtype=np.float64)
+    found = twin_pairs(origins[p], w[p], origins[q], w[q], distance_px=distance_px, width_ratio=width_ratio)
+    twin[p[found], q[found]] = True
+    return twin | twin.T
+
+
+def twin_pairs(origins_a, widths_a, origins_b, widths_b, *, distance_px: float, width_ratio: float) -> np.ndarray:
+    """(k,) bool: whether the parts of k pairs are twins (:func:`twins`); origins (k, s, 2), widths (k,)."""
+    ratio = np.maximum(widths_a, widths_b) / np.maximum(np.minimum(widths_a, widths_b), 1e-12)
+    limit = distance_px * distance_px
+    # cheap test first: the two skeletons' ends coincide (in either order)
+    ends_a, ends_b = origins_a[:, [0, -1]], origins_b[:, [0, -1]]
+    ends = np.minimum(_squared(ends_a - ends_b).max(axis=-1), _squared(ends_a - ends_b[:, ::-1]).max(axis=-1))
+    twin = (ends <= limit) & (ratio <= width_ratio)
+    # a sample's distance to the other polyline is at most its distance to the other's sample of the same
+    # index (or, for skeletons drawn the other way round, of the mirrored index): skeletons that run
+    # together sample by sample (a symmetric pair seen from the side) are twins without the polyline test
+    tested = np.flatnonzero(twin)
+    a, b = origins_a[tested], origins_b[tested]
+    close = np.minimum(_squared(a - b).max(axis=-1), _squared(a - b[:, ::-1]).max(axis=-1)) <= limit
+    for k in tested[~close]:
+        a, b = origins_a[k], origins_b[k]
+        twin[k] = max(_farthest(a, b), _farthest(b, a)) <= distance_px
     return twin
+
+
+def _squared(vectors: np.ndarray) -> np.ndarray:
+    """(...) squared lengths of (..., 2) vectors."""
+    return vectors[..., 0] ** 2 + vectors[..., 1] ** 2
 
 
 def _farthest(points: np.ndarray, polyline: np.ndarray) -> float:
