@@ -8,6 +8,7 @@ Eq. 3 -> cross-sections -> generalized cylinders) and then, with ``refine=True``
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -75,14 +76,20 @@ class Reconstruction:
     geometry : dict part name -> :class:`PartGeometry`
     warnings : messages, each naming its part
     timings : dict step -> milliseconds
-    fit : dict part name -> {view: residual in pixels} (filled by refinement)
+    fit : dict part name -> {view: residual in pixels} (refinement only; computed when first read)
     """
 
     parts: dict
     geometry: dict
     warnings: list = field(default_factory=list)
     timings: dict = field(default_factory=dict)
-    fit: dict = field(default_factory=dict)
+    #: what :attr:`fit` is computed from: a function returning it (set by the refinement), or None
+    residuals: Callable[[], dict] | None = field(default=None, repr=False)
+
+    @cached_property
+    def fit(self) -> dict:
+        """part name -> {view: Eq. 5's contour residual in pixels} (empty without refinement)."""
+        return {} if self.residuals is None else self.residuals()
 
     @cached_property
     def mesh(self) -> trimesh.Trimesh:

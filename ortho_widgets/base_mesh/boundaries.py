@@ -84,8 +84,8 @@ def _lookup(image: np.ndarray, points: np.ndarray, window=None):
     ``image`` (several views side by side, :meth:`EdgeField.side_by_side`); None: the whole image.
     """
     h, w = image.shape
-    col = np.floor(points[..., 0]).astype(np.intp)
-    row = np.floor(points[..., 1]).astype(np.intp)
+    pixel = np.floor(points).astype(np.intp)
+    col, row = pixel[..., 0], pixel[..., 1]
     if window is None:
         inside = (col >= 0) & (col < w) & (row >= 0) & (row < h)
     else:

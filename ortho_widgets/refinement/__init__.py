@@ -15,6 +15,8 @@ Method notes: ``docs/method.md``.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from ..geometry.cameras import VIEW_NAMES
@@ -102,10 +104,11 @@ def refine_meshes(
     """Deform the end caps of parts with erosion strokes and record Eq. 5's residuals, in place.
 
     ``result.parts`` gets the edited meshes, ``result.warnings`` any problem, and ``result.fit`` the
-    contour residual of every part in each view (pixels, :func:`.fit.contour_residuals`).
+    contour residual of every part in each view (pixels, :func:`.fit.contour_residuals`, of the meshes
+    before erosion; computed when first read: the model never reads it).
     """
     meshes = [result.parts[name] for name in skeletons.names]
-    result.fit.update(contour_residuals(skeletons, boundaries, meshes, ring))
+    result.residuals = partial(contour_residuals, skeletons, boundaries, meshes, ring)
     for index, part in enumerate(parts):
         if getattr(part, "erosions", None):
             mesh, warnings = erode_caps(

@@ -101,7 +101,6 @@ def fit_radii(
     hold_w = settings.end_hold * scale**2
     smoothing = settings.smoothing * scale**2
     take = np.take_along_axis
-    one_hot = [(index[..., None] == np.arange(4)).astype(np.float64) for index in (a_index, b_index)]  # (c, s, 2, 4)
 
     def contours(current):
         """(c, s, 2) per view: where the section's contour lies along ±m_v (world units)."""
@@ -117,14 +116,18 @@ def fit_radii(
         cos_p, sin_p = cos[parts][..., None], sin[parts][..., None]
         support = np.maximum(np.hypot(a * cos_p, b * sin_p), 1e-12)
         side_w, side_d = weight["side"][parts], target["side"][parts]
-        # each side sample informs the a and the b of the quadrant it faces
-        for own, factor, hot in ((a, cos_p, one_hot[0][parts]), (b, sin_p, one_hot[1][parts])):
+        # each side sample informs the a and the b of the quadrant it faces (the two sides of a sample face
+        # different quadrants: a+ and a-, b+ and b-)
+        gain_w, gain_v = np.zeros_like(weights), np.zeros_like(values)
+        for own, factor, index in ((a, cos_p, a_index[parts]), (b, sin_p, b_index[parts])):
             slope = own * factor**2 / support
             informative = np.abs(slope) > _FLAT
             w = np.where(informative, side_w * slope**2, 0.0)
             z = own + (side_d - support) / np.where(informative, slope, 1.0)
-            weights += np.einsum("csk,cskq->csq", w, hot)
-            values += np.einsum("csk,cskq->csq", w * z, hot)
+            np.put_along_axis(gain_w, index, w, axis=-1)
+            np.put_along_axis(gain_v, index, w * z, axis=-1)
+        weights += gain_w
+        values += gain_v
         # past a profile's first and last measured sample (a tip whose ray starts on the outline, a cap)
         # the section holds on to the base mesh's value instead of following the spline's trend
         measured = weights > 2.0 * prior_w

@@ -23,6 +23,7 @@ Pixel ``(x, y)``: x right, y down. Depths are world units toward the camera
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -247,7 +248,7 @@ def twins(origins, widths, *, distance_px: float, width_ratio: float, among=None
     twin = np.zeros((c, c), bool)
     if c < 2 or s < 2:
         return twin
-    p, q = np.triu_indices(c, 1)
+    p, q = _pairs(c)
     if among is not None:
         among = np.asarray(among, bool)
         tested = among[p] | among[q]
@@ -276,6 +277,14 @@ def twin_pairs(origins_a, widths_a, origins_b, widths_b, *, distance_px: float, 
         a, b = origins_a[k], origins_b[k]
         twin[k] = max(_farthest(a, b), _farthest(b, a)) <= distance_px
     return twin
+
+
+@lru_cache(maxsize=64)
+def _pairs(c: int) -> tuple[np.ndarray, np.ndarray]:
+    """The (p, q) index pairs p < q of c items, each (c (c - 1) / 2,) int (read-only, shared)."""
+    p, q = np.triu_indices(c, 1)
+    p.flags.writeable = q.flags.writeable = False
+    return p, q
 
 
 def _squared(vectors: np.ndarray) -> np.ndarray:

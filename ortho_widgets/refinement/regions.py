@@ -80,9 +80,8 @@ class RegionMap:
         """Padded (row, col) of (..., 2) pixel points and whether each lies in the image."""
         points = np.asarray(points, dtype=np.float64)
         finite = np.isfinite(points).all(axis=-1)
-        points = np.where(finite[..., None], points, -1.0)
-        col = np.floor(points[..., 0]).astype(np.intp) + 1
-        row = np.floor(points[..., 1]).astype(np.intp) + 1
+        pixel = np.floor(np.where(finite[..., None], points, -1.0)).astype(np.intp) + 1
+        col, row = pixel[..., 0], pixel[..., 1]
         h, w = self.ink.shape
         inside = (row >= 1) & (row < h - 1) & (col >= 1) & (col < w - 1) & finite
         return np.where(inside, row, 0), np.where(inside, col, 0), inside

@@ -55,6 +55,13 @@ _PROBE = 0.75
 _END_ON = 0.9
 
 
+def _median(values) -> np.ndarray:
+    """(c,) the median of each row of (c, s) ``values`` (as ``np.median(values, axis=1)``, in fewer steps)."""
+    s = values.shape[1]
+    middle = np.partition(values, [(s - 1) // 2, s // 2], axis=1)
+    return 0.5 * (middle[:, (s - 1) // 2] + middle[:, s // 2])
+
+
 def _in_view(items, view: str) -> list:
     return [item for item in (items or []) if item.view == view]
 
@@ -331,7 +338,7 @@ def refine_view(
     depth = np.round(camera.depth(positions.reshape(-1, 3)).reshape(c, s), DEPTH_DECIMALS)
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
-    end_on = np.median(np.abs(tangents @ toward), axis=1) > _END_ON
+    end_on = _median(np.abs(tangents @ toward)) > _END_ON
     depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
     additions = [[a.points for a in _in_view(getattr(part, "additions", None), view)] for part in parts]
@@ -361,7 +368,7 @@ def refine_view(
     )
     points = vb.points()
     extent = np.concatenate((points.reshape(c, -1, 2), vb.origins), axis=1)
-    lo, hi = np.nanmin(extent, axis=1), np.nanmax(extent, axis=1)
+    lo, hi = np.fmin.reduce(extent, axis=1), np.fmax.reduce(extent, axis=1)  # NaN (no hit) ignored
     occluders = occluder_matrix(
         lo, hi, depth.min(axis=1), depth.max(axis=1), twin, tolerance=settings.outline_tolerance_px, margin=margin
     )
