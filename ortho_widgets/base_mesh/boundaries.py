@@ -77,15 +77,26 @@ _LOOKAHEAD = 8
 _FINE = 0.5
 
 
-def _lookup(image: np.ndarray, points: np.ndarray, window=None):
-    """Values of ``image`` at the pixels under (r, ..., 2) points, and whether each point is inside.
+def ray_points(origins, directions, along) -> tuple[np.ndarray, np.ndarray]:
+    """(x, y) pixel coordinates, each shaped like ``along`` ((r,) or (r, k) float), of the points ``along``
+    pixels down r rays ((r, 2) origins and unit directions).
+
+    The two coordinates are computed apart: numpy loops over a trailing axis of length 2 slowly.
+    """
+    if np.ndim(along) == 1:
+        return origins[:, 0] + along * directions[:, 0], origins[:, 1] + along * directions[:, 1]
+    return origins[:, :1] + along * directions[:, :1], origins[:, 1:] + along * directions[:, 1:]
+
+
+def _lookup(image: np.ndarray, x, y, window=None):
+    """Values of ``image`` at the pixels under points (x, y) (each (r, ...) float), and whether each
+    point is inside.
 
     ``window`` (r, 3) float: per ray, the columns ``[x0, x1)`` and the height its own view has in
     ``image`` (several views side by side, :meth:`EdgeField.side_by_side`); None: the whole image.
     """
     h, w = image.shape
-    pixel = np.floor(points).astype(np.intp)
-    col, row = pixel[..., 0], pixel[..., 1]
+    col, row = np.floor(x).astype(np.intp), np.floor(y).astype(np.intp)
     if window is None:
         inside = (col >= 0) & (col < w) & (row >= 0) & (row < h)
     else:
@@ -122,7 +133,7 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0, *, w
     travelled = np.array(np.broadcast_to(np.asarray(start, dtype=np.float64), (n,)))
     near = np.full(n, np.nan)
     window = np.array([[0.0, field.shape[1], field.shape[0]]]).repeat(n, 0) if window is None else window
-    on_line, _ = _lookup(field.mask, origins + travelled[:, None] * directions, window)
+    on_line, _ = _lookup(field.mask, *ray_points(origins, directions, travelled), window)
     active = np.flatnonzero(~on_line & (travelled <= reach))
     # compacted copies of the unfinished rays, so each pass touches only them
     o, d, r, along, win = origins[active], directions[active], reach[active], travelled[active], window[active]
@@ -131,7 +142,7 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0, *, w
         # each pass probes a few points one pixel apart (a ray grazing a line still moves fast),
         # then jumps by the clearance at the last one (sphere tracing: never over a line)
         positions = along[:, None] + ahead[None, :]
-        clearance, inside = _lookup(field.distance, o[:, None] + positions[..., None] * d[:, None], win)
+        clearance, inside = _lookup(field.distance, *ray_points(o, d, positions), win)
         near_line = inside & (clearance <= _NEAR) & (positions <= r[:, None])
         stop = near_line | ~inside | (positions > r[:, None])
         stopped = stop.any(axis=1)
@@ -162,21 +173,17 @@ def _filled_runs(field: EdgeField, origins, directions, start, reach, window) ->
     across = np.column_stack((-directions[:, 1], directions[:, 0]))
     offsets = _FINE * np.arange(1, int(_MAX_LINE / _FINE) + 1)
     filled = np.ones(len(origins), bool)
+    start_x, start_y = ray_points(origins, directions, start)
     for sign in (1.0, -1.0):
-        points = (
-            origins[:, None]
-            + start[:, None, None] * directions[:, None]
-            + sign * offsets[None, :, None] * across[:, None]
-        )
-        inked, inside = _lookup(field.mask, points, window)
+        x, y = ray_points(np.column_stack((start_x, start_y)), across, sign * offsets[None, :])
+        inked, inside = _lookup(field.mask, x, y, window)
         filled &= (inked & inside).all(axis=1)
     run_end = start.copy()
     steps = _FINE * np.arange(1, 129)
     active = np.flatnonzero(filled)
     while active.size:  # 64 pixels of every unfinished ray per pass
         along = run_end[active, None] + steps[None, :]
-        points = origins[active, None] + along[..., None] * directions[active, None]
-        inked, inside = _lookup(field.mask, points, window[active])
+        inked, inside = _lookup(field.mask, *ray_points(origins[active], directions[active], along), window[active])
         left = ~(inked & inside & (along <= reach[active, None]))
         ended = left.any(axis=1)
         run_end[active] = np.where(ended, along[np.arange(len(active)), np.argmax(left, axis=1)], along[:, -1])
@@ -192,8 +199,7 @@ def _line_centres(field: EdgeField, origins, directions, near, window) -> np.nda
         return result
     offsets = np.arange(-_NEAR - 1.0, _MAX_LINE + _NEAR, _FINE)
     along = np.maximum(near[found, None] + offsets[None, :], 0.0)  # (f, k)
-    points = origins[found, None, :] + along[..., None] * directions[found, None, :]
-    on_line, inside = _lookup(field.mask, points, window[found])
+    on_line, inside = _lookup(field.mask, *ray_points(origins[found], directions[found], along), window[found])
     on_line &= inside
     hit = on_line.any(axis=1)
     first = np.argmax(on_line, axis=1)
@@ -214,7 +220,8 @@ def pixel_values(image: np.ndarray, points) -> tuple[np.ndarray, np.ndarray]:
 
     Points outside the image read ``image[0, 0]``; use the returned ``inside`` to mask them.
     """
-    return _lookup(image, np.asarray(points, dtype=np.float64))
+    points = np.asarray(points, dtype=np.float64)
+    return _lookup(image, points[..., 0], points[..., 1])
 
 
 def line_exits(field: EdgeField, origins, directions, along) -> np.ndarray:
@@ -236,7 +243,7 @@ def line_exits(field: EdgeField, origins, directions, along) -> np.ndarray:
     directions = np.asarray(directions, dtype=np.float64)
     offsets = np.arange(0.0, _MAX_LINE + 1.0 + _FINE, _FINE)
     distance = np.asarray(along, dtype=np.float64)[:, None] + offsets[None, :]
-    inked, inside = _lookup(field.mask, origins[:, None] + distance[..., None] * directions[:, None])
+    inked, inside = _lookup(field.mask, *ray_points(origins, directions, distance))
     off = ~(inked & inside)
     first = np.where(off.any(axis=1), np.argmax(off, axis=1), len(offsets) - 1)
     return distance[np.arange(len(distance)), first]

@@ -77,17 +77,22 @@ class RegionMap:
         return cls(ink, paper, int(n_paper), root, np.stack(chain[:-1] or chain, axis=1))
 
     def _pixels(self, points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Padded (row, col) of (..., 2) pixel points and whether each lies in the image."""
-        points = np.asarray(points, dtype=np.float64)
-        finite = np.isfinite(points).all(axis=-1)
-        pixel = np.floor(np.where(finite[..., None], points, -1.0)).astype(np.intp) + 1
-        col, row = pixel[..., 0], pixel[..., 1]
+        """Padded (row, col) of (..., 2) pixel points (or of a pair (x, y) of (...) arrays) and whether
+        each lies in the image."""
+        if isinstance(points, tuple):
+            x, y = points
+        else:
+            points = np.asarray(points, dtype=np.float64)
+            x, y = points[..., 0], points[..., 1]
+        finite = np.isfinite(x) & np.isfinite(y)
+        col = np.floor(np.where(finite, x, -1.0)).astype(np.intp) + 1
+        row = np.floor(np.where(finite, y, -1.0)).astype(np.intp) + 1
         h, w = self.ink.shape
         inside = (row >= 1) & (row < h - 1) & (col >= 1) & (col < w - 1) & finite
         return np.where(inside, row, 0), np.where(inside, col, 0), inside
 
     def ink_at(self, points) -> np.ndarray:
-        """(...) ink labels under (..., 2) pixel points; 0 on paper, off the image or at NaN points."""
+        """(...) ink labels under (..., 2) pixel points (or (x, y)); 0 on paper, off the image or at NaN points."""
         row, col, inside = self._pixels(points)
         return np.where(inside, self.ink[row, col], 0)
 

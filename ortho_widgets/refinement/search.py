@@ -36,6 +36,7 @@ from ..base_mesh.boundaries import (
     line_exits,
     march_to_edges,
     pixel_values,
+    ray_points,
 )
 from .additions import apply_additions
 from .contacts import DEPTH_DECIMALS, ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
@@ -195,7 +196,7 @@ def pass_dips(
     limit = (1.0 + settings.dip_tolerance) * target + _PAST_INK
     # read from the dip's own line (the first run of ink) to the limit
     along = distance[ray, None] + np.arange(0.0, float((limit - distance[ray]).max()) + _STEP, _STEP)[None, :]
-    ink, paper = regions.labels_at(origins[ray, None] + along[..., None] * directions[ray, None])
+    ink, paper = regions.labels_at(ray_points(origins[ray], directions[ray], along))
     ink = (ink > 0) & (along <= limit[:, None])
     outside = np.logical_or.accumulate(paper == regions.root, axis=1)
     begins, ends = ink.copy(), ink.copy()
