@@ -218,15 +218,18 @@ def _relations(batch: _Stacked, positions, state, settings: RefinementSettings, 
         distance_px=settings.twin_distance_px,
         width_ratio=settings.twin_width_ratio,
     )
-    occluder = occluder_matrix(
-        np.vstack((batch.lo, contacts.lo)),
-        np.vstack((batch.hi, contacts.hi)),
-        np.append(batch.depth_low, contacts.depth.min()),
-        np.append(batch.depth_high, contacts.depth.max()),
-        np.zeros((n + 1, n + 1), bool),
-        tolerance=settings.outline_tolerance_px,
-        margin=margin,
-    )[:n, n] & ~twin
+    occluder = (
+        occluder_matrix(
+            np.vstack((batch.lo, contacts.lo)),
+            np.vstack((batch.hi, contacts.hi)),
+            np.append(batch.depth_low, contacts.depth.min()),
+            np.append(batch.depth_high, contacts.depth.max()),
+            np.zeros((n + 1, n + 1), bool),
+            tolerance=settings.outline_tolerance_px,
+            margin=margin,
+        )[:n, n]
+        & ~twin
+    )
     order = turn_order(np.append(batch.depth_mean, contacts.depth.mean()), index=np.array([*positions, position]))
     rank = np.empty(n + 1, np.intp)
     rank[order] = np.arange(n + 1)
