@@ -25,8 +25,8 @@ import quality  # noqa: E402
 #: background marks on its wings' creases); the whole
 #: pipeline (``refine=True``) on the document with alignment strokes only and on the one with refinement strokes
 FLOORS = {
-    ("human_man", "doc.json"): {"front": 0.95, "side": 0.90, "volume": 0.80, "chamfer": 0.0046},
-    ("human_man", "doc_refined.json"): {"front": 0.95, "side": 0.95, "volume": 0.815, "chamfer": 0.0045},
+    ("human_man", "doc.json"): {"front": 0.95, "side": 0.94, "volume": 0.825, "chamfer": 0.0043},
+    ("human_man", "doc_refined.json"): {"front": 0.95, "side": 0.95, "volume": 0.825, "chamfer": 0.0044},
     ("spot", "doc.json"): {"front": 0.91, "side": 0.93, "volume": 0.805, "chamfer": 0.0118},
     ("spot", "doc_refined.json"): {"front": 0.935, "side": 0.945, "volume": 0.83, "chamfer": 0.0102},
     ("platformer", "doc.json"): {"front": 0.945, "side": 0.97, "volume": 0.775, "chamfer": 0.0137},
