@@ -31,7 +31,7 @@ FLOORS = {
     ("spot", "doc_refined.json"): {"front": 0.945, "side": 0.965, "volume": 0.855, "chamfer": 0.0091},
     ("platformer", "doc.json"): {"front": 0.945, "side": 0.97, "volume": 0.775, "chamfer": 0.0137},
     ("platformer", "doc_refined.json"): {"front": 0.945, "side": 0.96, "volume": 0.775, "chamfer": 0.0138},
-    ("penguin", "doc_refined.json"): {"front": 0.955, "side": 0.97, "volume": 0.905, "chamfer": 0.0064},
+    ("penguin", "doc_refined.json"): {"front": 0.958, "side": 0.97, "volume": 0.905, "chamfer": 0.0064},
 }
 
 
