@@ -40,31 +40,47 @@ _FLAT = 1e-6
 _COUPLED = 0.02
 
 
-def sample_weights(vb: ViewBoundaries, settings: RefinementSettings) -> np.ndarray:
-    """(c, s, 2) least-squares weights of one view's boundary samples (pixel units: times pixels_per_unit^2)."""
-    weight = np.where(vb.source == Source.ADDITION, settings.weight_addition, settings.weight_edge)
-    weight = np.where(np.isfinite(vb.distance), weight, 0.0)
-    return weight * vb.pixels_per_unit[..., None] ** 2
+def _view_terms(vb: ViewBoundaries, settings: RefinementSettings):
+    """One view's terms of the objective, laid out (c, 2, s) (see :func:`_across`).
 
-
-def _quadrant_indices(cos, sin):
-    """(c, s, 2) indices into (a+, a-, b+, b-) of the a and the b each side ray of the side view faces."""
-    a_index = np.stack((np.where(cos >= 0, 0, 1), np.where(cos >= 0, 1, 0)), axis=-1)
-    b_index = np.stack((np.where(sin >= 0, 2, 3), np.where(sin >= 0, 3, 2)), axis=-1)
-    return a_index, b_index
-
-
-def _hidden_floor(vb: ViewBoundaries) -> np.ndarray:
-    """(c, s, 2) world-unit lower bounds on the boundary samples of a view hidden behind nearer parts.
-
-    Between a visible skeleton sample and the first occluder its ray meets, the ray crossed the part's
-    own paper without a line: the hidden boundary lies at least that far (:attr:`ViewBoundaries.hidden`).
-    NaN where no bound applies (a boundary was found, or the skeleton itself is covered).
+    Returns ``(target, weight, floor, floor_weight)``: the boundary samples in world units (0 where none),
+    their least-squares weights (pixel units: times pixels_per_unit^2), and for samples hidden behind nearer
+    parts the world-unit lower bound on the boundary and its weight, or ``(None, None)`` without hidden
+    samples. Between a visible skeleton sample and the first occluder its ray meets, the ray crossed the
+    part's own paper without a line: the hidden boundary lies at least that far (:attr:`ViewBoundaries.hidden`;
+    the floor is NaN where no bound applies: a boundary was found, or the skeleton itself is covered).
     """
-    c, s = vb.distance.shape[:2]
+    distance = _across(vb.distance)
+    pixels_per_unit = vb.pixels_per_unit[:, None, :]
+    scale_squared = pixels_per_unit**2
+    # a plain int: an IntEnum member in a numpy expression costs several times the comparison
+    weight = np.where(_across(vb.source) == int(Source.ADDITION), settings.weight_addition, settings.weight_edge)
+    weight = np.where(np.isfinite(distance), weight, 0.0) * scale_squared
+    target = _nan_to_num(distance / pixels_per_unit)
     if vb.hidden is None:
-        return np.full((c, s, 2), np.nan)
-    return np.where(np.isfinite(vb.distance), np.nan, vb.hidden[..., 0]) / vb.pixels_per_unit[..., None]
+        return target, weight, None, None
+    hidden = _across(vb.hidden[..., 0])
+    floor = np.where(np.isfinite(distance), np.nan, hidden) / pixels_per_unit
+    return target, weight, floor, settings.weight_edge * scale_squared
+
+
+def _nan_to_num(values: np.ndarray) -> np.ndarray:
+    """``np.nan_to_num(values)`` for float64 (NaN -> 0, ±inf -> ± the largest float), without its wrapper's cost."""
+    largest = np.finfo(np.float64).max
+    return np.maximum(np.minimum(np.where(np.isnan(values), 0.0, values), largest), -largest)
+
+
+def _across(values: np.ndarray) -> np.ndarray:
+    """(c, s, k) -> contiguous (c, k, s): the fit works on profiles along the skeleton, so that its many small
+    operations run along s (numpy loops over a trailing axis of length 2 or 4 slowly)."""
+    return np.ascontiguousarray(values.transpose(0, 2, 1))
+
+
+def _facing(pair: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """(p, 2, s) values of a pair of semi-axes (a+, a-) or (b+, b-) -> the (p, 2, s) ones each side ray of the
+    side view faces (side +m_side, side -m_side), given (p, 1, s) whether the ray's +m_side leans to the
+    pair's + half (cos >= 0 for a, sin >= 0 for b). The same swap maps the sides' values back to the pair's."""
+    return np.where(up, pair, pair[:, ::-1])
 
 
 def fit_radii(
@@ -90,75 +106,84 @@ def fit_radii(
         return radii.copy()
     basis = spline_basis(s)
     e1, e2 = skeletons.axes
-    cos, sin = dot(skeletons.m_side, e1), dot(skeletons.m_side, e2)
-    a_index, b_index = _quadrant_indices(cos, sin)
-    front, side = boundaries["front"], boundaries["side"]
-    target = {"front": np.nan_to_num(front.world()), "side": np.nan_to_num(side.world())}
-    weight = {"front": sample_weights(front, settings), "side": sample_weights(side, settings)}
-    floors = {"front": _hidden_floor(front), "side": _hidden_floor(side)}
-    floor_weight = {view: settings.weight_edge * boundaries[view].pixels_per_unit[..., None] ** 2 for view in floors}
+    # every array below is laid out (c, k, s): one profile along the skeleton per semi-axis or side
+    cos, sin = dot(skeletons.m_side, e1)[:, None, :], dot(skeletons.m_side, e2)[:, None, :]  # (c, 1, s)
+    cos_up, sin_up = cos >= 0, sin >= 0
+    cos_sq, sin_sq = cos**2, sin**2
+    target, weight, floors, floor_weight = {}, {}, {}, {}
+    for view in VIEW_NAMES:
+        target[view], weight[view], bound, bound_weight = _view_terms(boundaries[view], settings)
+        if bound is not None:  # without hidden samples nothing is bounded
+            floors[view], floor_weight[view] = bound, bound_weight
     prior_w = settings.prior_weight * scale**2
     hold_w = settings.end_hold * scale**2
     smoothing = settings.smoothing * scale**2
-    take = np.take_along_axis
+    prior = _across(radii)  # (c, 4, s)
+    prior_values = prior_w * prior
 
     def contours(current):
-        """(c, s, 2) per view: where the section's contour lies along ±m_v (world units)."""
-        a, b = take(current, a_index, axis=-1), take(current, b_index, axis=-1)
-        return {"front": current[..., :2], "side": np.hypot(a * cos[..., None], b * sin[..., None])}
+        """(c, 2, s) per view: where the section's contour lies along ±m_v (world units)."""
+        a, b = _facing(current[:, :2], cos_up), _facing(current[:, 2:], sin_up)
+        return {"front": current[:, :2], "side": np.hypot(a * cos, b * sin)}
 
     def sweep(current, parts):
-        """One Gauss-Newton sweep: the side support linearised, then a batch of P-spline fits."""
+        """One Gauss-Newton sweep: the side support linearised, then a batch of P-spline fits of ``parts`` (a
+        slice or indices)."""
         front_w, front_d = weight["front"][parts], target["front"][parts]
-        weights = np.concatenate((front_w, np.zeros_like(front_w)), axis=-1) + prior_w  # (p, s, 4)
-        values = np.concatenate((front_w * front_d, np.zeros_like(front_w)), axis=-1) + prior_w * radii[parts]
-        a, b = take(current[parts], a_index[parts], axis=-1), take(current[parts], b_index[parts], axis=-1)
-        cos_p, sin_p = cos[parts][..., None], sin[parts][..., None]
-        support = np.maximum(np.hypot(a * cos_p, b * sin_p), 1e-12)
+        p = len(front_w)
         side_w, side_d = weight["side"][parts], target["side"][parts]
+        up = {"a": cos_up[parts], "b": sin_up[parts]}
+        own = {"a": _facing(current[parts, :2], up["a"]), "b": _facing(current[parts, 2:], up["b"])}
+        factor_sq = {"a": cos_sq[parts], "b": sin_sq[parts]}
+        support = np.maximum(np.hypot(own["a"] * cos[parts], own["b"] * sin[parts]), 1e-12)
         # each side sample informs the a and the b of the quadrant it faces (the two sides of a sample face
         # different quadrants: a+ and a-, b+ and b-)
-        gain_w, gain_v = np.zeros_like(weights), np.zeros_like(values)
-        for own, factor, index in ((a, cos_p, a_index[parts]), (b, sin_p, b_index[parts])):
-            slope = own * factor**2 / support
+        gain_w, gain_v = {}, {}
+        for axis in ("a", "b"):
+            slope = own[axis] * factor_sq[axis] / support
             informative = np.abs(slope) > _FLAT
             w = np.where(informative, side_w * slope**2, 0.0)
-            z = own + (side_d - support) / np.where(informative, slope, 1.0)
-            np.put_along_axis(gain_w, index, w, axis=-1)
-            np.put_along_axis(gain_v, index, w * z, axis=-1)
-        weights += gain_w
-        values += gain_v
+            z = own[axis] + (side_d - support) / np.where(informative, slope, 1.0)
+            gain_w[axis], gain_v[axis] = _facing(w, up[axis]), _facing(w * z, up[axis])
+        weights, values = np.empty((p, 4, s)), np.empty((p, 4, s))
+        np.add(front_w + prior_w, gain_w["a"], out=weights[:, :2])
+        np.add(prior_w, gain_w["b"], out=weights[:, 2:])
+        np.add(front_w * front_d + prior_values[parts, :2], gain_v["a"], out=values[:, :2])
+        np.add(prior_values[parts, 2:], gain_v["b"], out=values[:, 2:])
         # past a profile's first and last measured sample (a tip whose ray starts on the outline, a cap)
         # the section holds on to the base mesh's value instead of following the spline's trend
         measured = weights > 2.0 * prior_w
-        index = np.arange(s)[None, :, None]
-        first = np.where(measured.any(axis=1), np.argmax(measured, axis=1), 0)[:, None, :]
-        last = np.where(measured.any(axis=1), s - 1 - np.argmax(measured[:, ::-1], axis=1), s - 1)[:, None, :]
-        hold = ((index < first) | (index > last)) * hold_w
-        values = values + hold * radii[parts]
-        weights = weights + hold
-        profiles = (values / weights).transpose(0, 2, 1).reshape(-1, s)
-        fitted = basis.evaluate(basis.fit(profiles, weights.transpose(0, 2, 1).reshape(-1, s), smoothing))
-        current[parts] = np.maximum(fitted.reshape(len(parts), 4, s).transpose(0, 2, 1), floor)
+        from_start = np.logical_or.accumulate(measured, axis=-1)  # a measured sample at or before each one
+        to_end = np.logical_or.accumulate(measured[..., ::-1], axis=-1)[..., ::-1]  # ... at or after it
+        hold = (~(from_start & to_end) & from_start[..., -1:]) * hold_w
+        values += hold * prior[parts]
+        weights += hold
+        fitted = basis.evaluate(basis.fit((values / weights).reshape(-1, s), weights.reshape(-1, s), smoothing))
+        current[parts] = np.maximum(fitted.reshape(p, 4, s), floor)
 
-    current = radii.copy()
+    current = prior.copy()
     # where every side ray is (nearly) perpendicular to e1 the a and b problems are independent and one
     # sweep solves them; later sweeps refit the parts where they are coupled, or where a hidden sample's
     # contour came nearer than its first occluder (that sample then gets the occluder as its target)
-    coupled = np.abs(cos).max(axis=1) > _COUPLED
-    parts = np.arange(c)
-    for _ in range(settings.fit_sweeps):
+    coupled = np.abs(cos[:, 0]).max(axis=1) > _COUPLED
+    parts = slice(None)  # all of them (a slice: their rows are views, not copies)
+    for done in range(1, settings.fit_sweeps + 1):
         sweep(current, parts)
-        active = np.zeros(c, bool)
-        for view, contour in contours(current).items():
-            violated = contour < floors[view] - 0.5 / scale
-            target[view] = np.where(violated, floors[view], target[view])
-            weight[view] = np.where(violated, floor_weight[view], weight[view])
-            active |= violated.any(axis=(1, 2))
-        parts = np.flatnonzero(coupled | active)
-        if not parts.size:
+        if done == settings.fit_sweeps:  # no sweep is left to use the floors' verdict
             break
-    return current
+        active = coupled.copy()
+        if floors:
+            for view, contour in contours(current).items():
+                if view not in floors:
+                    continue
+                violated = contour < floors[view] - 0.5 / scale
+                target[view] = np.where(violated, floors[view], target[view])
+                weight[view] = np.where(violated, floor_weight[view], weight[view])
+                active |= violated.any(axis=(1, 2))
+        if not active.any():
+            break
+        parts = slice(None) if active.all() else np.flatnonzero(active)
+    return _across(current)
 
 
 def contour_residuals(skeletons, boundaries: dict, meshes, ring: int) -> dict:
