@@ -364,14 +364,19 @@ def view_rays(camera, positions: np.ndarray, measured: np.ndarray):
     -------
     origins : (c, s, 2), directions : (c, s, 2) unit, pixels_per_unit : (c, s)
     """
-    shape = positions.shape[:-1]
-    origins = camera.project(positions.reshape(-1, 3)).reshape(*shape, 2)
-    pixel_dirs = camera.directions_to_pixels(measured.reshape(-1, 3)).reshape(*shape, 2)
-    scale = np.linalg.norm(pixel_dirs, axis=-1)
-    directions = pixel_dirs / np.maximum(scale, 1e-12)[..., None]
+    x, y = camera.pixel_coordinates(positions)
+    dx, dy = camera.pixel_direction_coordinates(measured)
+    scale = np.sqrt(dx * dx + dy * dy)  # np.linalg.norm's arithmetic, without its wrapper
+    length = np.maximum(scale, 1e-12)
+    origins = np.stack((x, y), axis=-1)
+    directions = np.stack((dx / length, dy / length), axis=-1)
     # the march reads pixels: a skeleton on a pixel corner (a part seen end-on at a whole pixel) must give
     # the same hits however its batch rounded it, so rays start on a grid far finer than a pixel
     return np.round(origins, _RAY_DECIMALS), np.round(directions, _RAY_DECIMALS), scale
+
+
+#: the signs of the two rays of a sample, along +m and -m, as (2, 1) factors of its direction
+_SIDES = np.array([[1.0], [-1.0]])
 
 
 def search_views(fields: dict, cameras, positions, measured: dict, *, joined=None) -> dict:
@@ -392,25 +397,23 @@ def search_views(fields: dict, cameras, positions, measured: dict, *, joined=Non
     """
     names = list(fields)
     joined, windows = EdgeField.side_by_side([fields[n] for n in names]) if joined is None else joined
-    rays, origins_all, directions_all, windows_all, reach_all = {}, [], [], [], []
+    c, s = positions.shape[:2]
+    rays, origins_all, directions_all = {}, [], []
     for k, name in enumerate(names):
         origins, directions, scale = view_rays(cameras[name], positions, measured[name])
         rays[name] = (origins, directions, scale)
-        o = np.repeat(origins.reshape(-1, 1, 2), 2, axis=1).reshape(-1, 2) + [windows[k, 0], 0.0]
-        d = (directions.reshape(-1, 1, 2) * np.array([1.0, -1.0])[None, :, None]).reshape(-1, 2)
-        origins_all.append(o)
-        directions_all.append(d)
-        windows_all.append(np.repeat(windows[k : k + 1], len(o), axis=0))
-        reach_all.append(np.full(len(o), float(np.hypot(*fields[name].shape))))
+        # two rays per sample, +m then -m
+        origins_all.append(np.repeat(origins.reshape(-1, 2), 2, axis=0) + [windows[k, 0], 0.0])
+        directions_all.append((directions.reshape(-1, 1, 2) * _SIDES).reshape(-1, 2))
+    rays_per_view = np.full(len(names), 2 * c * s)
     distance = march_to_edges(
         joined,
         np.concatenate(origins_all),
         np.concatenate(directions_all),
-        np.concatenate(reach_all),
-        window=np.concatenate(windows_all),
+        np.repeat([float(np.hypot(*fields[name].shape)) for name in names], rays_per_view),
+        window=np.repeat(windows, rays_per_view, axis=0),
     )
     result, offset = {}, 0
-    c, s = positions.shape[:2]
     for name in names:
         origins, directions, scale = rays[name]
         d = distance[offset : offset + 2 * c * s].reshape(c, s, 2)
@@ -421,7 +424,8 @@ def search_views(fields: dict, cameras, positions, measured: dict, *, joined=Non
 
 def searched_sources(distance: np.ndarray) -> np.ndarray:
     """int8 :class:`Source` codes of Eq. 3's hits ``distance``: EDGE where one was found, else INTERPOLATED."""
-    return np.where(np.isnan(distance), Source.INTERPOLATED, Source.EDGE).astype(np.int8)
+    # plain ints: IntEnum members in a numpy expression cost several times the operation
+    return np.where(np.isnan(distance), int(Source.INTERPOLATED), int(Source.EDGE)).astype(np.int8)
 
 
 def fill_missing(distance: np.ndarray, t: np.ndarray):

@@ -75,14 +75,31 @@ class Camera:
 
     def project(self, points) -> np.ndarray:
         """(n, 3) world points -> (n, 2) pixels of this view (orthographic)."""
-        v = _as_points(points, 3, "points")
-        return self.plane_to_pixels(np.column_stack((v @ self.horizontal_axis, v[:, 1])))
+        return np.column_stack(self.pixel_coordinates(_as_points(points, 3, "points")))
+
+    def pixel_coordinates(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """(..., 3) world points -> their pixels' x and y, each (...) (:meth:`project` without stacking them:
+        numpy loops over a trailing axis of length 2 slowly)."""
+        v = np.asarray(points, dtype=np.float64)
+        flat = v.reshape(-1, 3)
+        k = self.pixels_per_unit
+        x = (flat @ self.horizontal_axis) * k + self.origin[0]
+        y = self.origin[1] - flat[:, 1] * k
+        return x.reshape(v.shape[:-1]), y.reshape(v.shape[:-1])
 
     def directions_to_pixels(self, directions) -> np.ndarray:
         """(n, 3) world directions -> (n, 2) pixel-space directions (scaled by pixels_per_unit)."""
-        d = _as_points(directions, 3, "directions")
+        return np.column_stack(self.pixel_direction_coordinates(_as_points(directions, 3, "directions")))
+
+    def pixel_direction_coordinates(self, directions) -> tuple[np.ndarray, np.ndarray]:
+        """(..., 3) world directions -> the x and y of their pixel-space directions (scaled by
+        pixels_per_unit), each (...)."""
+        d = np.asarray(directions, dtype=np.float64)
+        flat = d.reshape(-1, 3)
         k = self.pixels_per_unit
-        return np.column_stack((d @ self.horizontal_axis * k, -d[:, 1] * k))
+        x = (flat @ self.horizontal_axis) * k
+        y = -flat[:, 1] * k
+        return x.reshape(d.shape[:-1]), y.reshape(d.shape[:-1])
 
     @property
     def toward(self) -> np.ndarray:
