@@ -93,17 +93,18 @@ def _lookup(image: np.ndarray, x, y, window=None):
     point is inside.
 
     ``window`` (r, 3) float: per ray, the columns ``[x0, x1)`` and the height its own view has in
-    ``image`` (several views side by side, :meth:`EdgeField.side_by_side`); None: the whole image.
+    ``image`` (several views side by side, :meth:`EdgeField.side_by_side`; whole numbers); None: the whole
+    image.
     """
     h, w = image.shape
-    col, row = np.floor(x).astype(np.intp), np.floor(y).astype(np.intp)
+    # bounds tested on the coordinates themselves (for whole-number bounds the same test as on the pixel's
+    # column and row) and one integer conversion, of the flat index: fewer, cheaper passes
     if window is None:
-        inside = (col >= 0) & (col < w) & (row >= 0) & (row < h)
+        inside = (x >= 0) & (x < w) & (y >= 0) & (y < h)
     else:
-        shape = (len(window),) + (1,) * (col.ndim - 1)
-        x0, x1, height = (window[:, i].reshape(shape) for i in range(3))
-        inside = (col >= x0) & (col < x1) & (row >= 0) & (row < height)
-    flat = np.where(inside, row * w + col, 0)
+        x0, x1, height = window.T.reshape((3, len(window)) + (1,) * (np.ndim(x) - 1))
+        inside = (x >= x0) & (x < x1) & (y >= 0) & (y < height)
+    flat = np.where(inside, np.floor(y) * w + np.floor(x), 0).astype(np.intp)
     return image.ravel()[flat], inside
 
 
@@ -143,15 +144,16 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0, *, w
         # then jumps by the clearance at the last one (sphere tracing: never over a line)
         positions = along[:, None] + ahead[None, :]
         clearance, inside = _lookup(field.distance, *ray_points(o, d, positions), win)
-        near_line = inside & (clearance <= _NEAR) & (positions <= r[:, None])
-        stop = near_line | ~inside | (positions > r[:, None])
-        stopped = stop.any(axis=1)
+        within = positions <= r[:, None]
+        near_line = inside & (clearance <= _NEAR) & within
+        stop = near_line | ~(inside & within)  # (the reach of an unfinished ray is never NaN)
         first = np.argmax(stop, axis=1)
         rows = np.arange(len(active))
-        arrived = stopped & near_line[rows, first]
+        stopped = stop[rows, first]
+        arrived = near_line[rows, first]  # a ray near a line stopped there
         near[active[arrived]] = positions[rows[arrived], first[arrived]]
         along = positions[:, -1] + np.maximum(clearance[:, -1] - (_NEAR - 0.5), _MIN_STEP)
-        keep = ~stopped
+        keep = np.flatnonzero(~stopped)  # indices: cheaper than a mask for the six arrays
         active, o, d, r, along, win = active[keep], o[keep], d[keep], r[keep], along[keep], win[keep]
     result = _line_centres(field, origins, directions, near, window)
     inked = np.flatnonzero(on_line & (travelled <= reach))
