@@ -31,12 +31,14 @@ def pole_directions(tangents: np.ndarray):
     m_front, m_side : (..., 3) unit vectors perpendicular to the tangents
     """
     tx, ty, tz = tangents[..., 0], tangents[..., 1], tangents[..., 2]
-    zero = np.zeros_like(tx)
-    across_front = np.stack((ty, -tx, zero), axis=-1)  # T x (0, 0, 1)
-    across_side = np.stack((zero, tz, -ty), axis=-1)  # T x (1, 0, 0)
     end_on_front = np.hypot(tx, ty)[..., None] < END_ON
     end_on_side = np.hypot(ty, tz)[..., None] < END_ON
-    m_front, m_side = unit(across_front), unit(across_side)
+    # unit(T x (0, 0, 1)) = unit((ty, -tx, 0)) and unit(T x (1, 0, 0)) = unit((0, tz, -ty)), per coordinate
+    # (the same arithmetic: the zero coordinate adds nothing to the squared length)
+    zero = np.zeros_like(tx)
+    front_length, side_length = _length(ty, tx), _length(tz, ty)
+    m_front = np.stack((ty / front_length, -tx / front_length, zero), axis=-1)
+    m_side = np.stack((zero, tz / side_length, -ty / side_length), axis=-1)
     # a view that looks along the skeleton sees the whole section: it measures the direction
     # perpendicular to the other view's, in the section plane
     if end_on_front.any():
@@ -44,6 +46,13 @@ def pole_directions(tangents: np.ndarray):
     if end_on_side.any():
         m_side = np.where(end_on_side, unit(cross(tangents, m_front)), m_side)
     return m_front, m_side
+
+
+def _length(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """The length :func:`~ortho_widgets.geometry.vectors.unit` divides a vector of coordinates (u, v, 0) or
+    (0, u, v) by: its norm, or 1 where it is 0."""
+    length = np.sqrt(u * u + v * v)
+    return np.where(length > 0, length, 1.0)
 
 
 def quadrant_radii(front: np.ndarray, side: np.ndarray, e1: np.ndarray, e2: np.ndarray, m_side: np.ndarray):

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 
 from ..config import TOLERANCES, Resolution, Tolerances
 from ..geometry.cameras import StereoPair
 from ..geometry.curves import SkeletonCurves, remove_coincident, rotation_minimizing_frames
-from ..geometry.vectors import cross
+from ..geometry.vectors import cross, norm
 from .cross_sections import pole_directions
 
 
@@ -90,7 +90,7 @@ def skeletons_from_geometry(parts, geometries, cameras: StereoPair, t: np.ndarra
         np.array([g.binormals for g in geometries]).reshape(positions.shape),
         m_front,
         m_side,
-        np.linalg.norm(np.diff(positions, axis=1), axis=-1).sum(axis=1),
+        norm(np.diff(positions, axis=1), axis=-1).sum(axis=1),
     )
 
 
@@ -111,6 +111,15 @@ def part_key_points(part, cameras: StereoPair) -> np.ndarray:
     return points
 
 
+@lru_cache(maxsize=16)
+def sample_fractions(samples: int) -> np.ndarray:
+    """(samples,) the arc-length fractions of the skeleton samples, ``np.linspace(0, 1, samples)`` (read-only:
+    shared between calls)."""
+    t = np.linspace(0.0, 1.0, samples)
+    t.setflags(write=False)
+    return t
+
+
 def sample_skeletons(
     parts, cameras: StereoPair, resolution: Resolution = Resolution(), tolerances: Tolerances = TOLERANCES
 ) -> Skeletons:
@@ -119,7 +128,7 @@ def sample_skeletons(
     A part whose key points all coincide gets a short vertical skeleton through the point (the
     boundary search then sizes it from the drawing) and a warning naming it.
     """
-    t = np.linspace(0.0, 1.0, resolution.samples)
+    t = sample_fractions(resolution.samples)
     tolerance = tolerances.coincident_px / cameras.front.pixels_per_unit
     names = [part.name for part in parts]
     key_points = _all_key_points(parts, cameras)

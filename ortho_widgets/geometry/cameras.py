@@ -63,9 +63,13 @@ class Camera:
     # -- conversions ------------------------------------------------------------------------------
     def pixels_to_plane(self, pixels) -> np.ndarray:
         """(n, 2) pixels -> (n, 2) world ``(h, Y)`` in this view's image plane."""
+        return np.column_stack(self.plane_coordinates(pixels))
+
+    def plane_coordinates(self, pixels) -> tuple[np.ndarray, np.ndarray]:
+        """(n, 2) pixels -> their world h and Y in this view's image plane, (n,) each."""
         p = _as_points(pixels, 2, "pixels")
         k = self.pixels_per_unit
-        return np.column_stack(((p[:, 0] - self.origin[0]) / k, (self.origin[1] - p[:, 1]) / k))
+        return (p[:, 0] - self.origin[0]) / k, (self.origin[1] - p[:, 1]) / k
 
     def plane_to_pixels(self, plane) -> np.ndarray:
         """(n, 2) world ``(h, Y)`` -> (n, 2) pixels."""
@@ -151,14 +155,16 @@ class StereoPair:
         X comes from the front view, Z from the side view, Y is the mean of the two (the document spec);
         the disagreement is measured in front-view pixels.
         """
-        f = self.front.pixels_to_plane(front_pixels)
-        s = self.side.pixels_to_plane(side_pixels)
-        if f.shape != s.shape:
-            raise ValueError(f"front has {len(f)} points, side has {len(s)}: they must correspond one to one")
-        y = 0.5 * (f[:, 1] + s[:, 1])
-        z = s[:, 0] * self.side.horizontal_axis[2]
-        points = np.column_stack((f[:, 0], y, z))
-        return points, np.abs(f[:, 1] - s[:, 1]) * self.front.pixels_per_unit
+        front_h, front_y = self.front.plane_coordinates(front_pixels)
+        side_h, side_y = self.side.plane_coordinates(side_pixels)
+        if front_h.shape != side_h.shape:
+            raise ValueError(
+                f"front has {len(front_h)} points, side has {len(side_h)}: they must correspond one to one"
+            )
+        y = 0.5 * (front_y + side_y)
+        z = side_h * self.side.horizontal_axis[2]
+        points = np.column_stack((front_h, y, z))
+        return points, np.abs(front_y - side_y) * self.front.pixels_per_unit
 
     def epipolar_row(self, view: str, pixels) -> np.ndarray:
         """(n, 2) pixels in ``view`` -> (n,) the pixel row of their epipolar lines in the other view."""

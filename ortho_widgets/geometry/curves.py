@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .vectors import cross
+from .vectors import cross, norm
 
 #: key points closer than this (world units, relative to the curve's extent) count as coincident
 COINCIDENT = 1e-9
@@ -15,7 +15,7 @@ def remove_coincident(points: np.ndarray, tolerance: float) -> np.ndarray:
     points = np.asarray(points, dtype=np.float64)
     if len(points) < 2:
         return points
-    step = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    step = norm(np.diff(points, axis=0), axis=1)
     keep = np.concatenate(([True], step > tolerance))
     return points[keep]
 
@@ -79,7 +79,7 @@ class SkeletonCurves:
         for points in sets:
             if points.ndim != 2 or len(points) < 2:
                 raise ValueError(f"a skeleton needs (n >= 2, d) key points, got shape {points.shape}")
-            chords = np.linalg.norm(np.diff(points, axis=0), axis=1)
+            chords = norm(np.diff(points, axis=0), axis=1)
             if np.any(chords <= 0):
                 raise ValueError("consecutive key points coincide; drop them with remove_coincident() first")
             tangents = catmull_rom_tangents(points, np.concatenate(([0.0], np.cumsum(chords))))
@@ -94,12 +94,12 @@ class SkeletonCurves:
         self._m0, self._m1, self._h = np.concatenate(out), np.concatenate(into), np.concatenate(spans)
         # arc length, tabulated DENSITY times per segment
         n_seg = len(self._h)
-        local = np.linspace(0.0, 1.0, self.DENSITY + 1)
+        local = _DENSE_LOCAL
         index = np.repeat(np.arange(n_seg), len(local))
         dense, _ = hermite_segments(
             self._p0[index], self._p1[index], self._m0[index], self._m1[index], self._h[index], np.tile(local, n_seg)
         )
-        steps = np.linalg.norm(np.diff(dense.reshape(n_seg, len(local), -1), axis=1), axis=-1)  # (segments, D)
+        steps = norm(np.diff(dense.reshape(n_seg, len(local), -1), axis=1), axis=-1)  # (segments, D)
         within = np.concatenate((np.zeros((n_seg, 1)), np.cumsum(steps, axis=1)), axis=1)
         curve = np.repeat(np.arange(len(sets)), self.segments)
         before = np.cumsum(within[:, -1]) - within[:, -1]
@@ -124,14 +124,19 @@ class SkeletonCurves:
         position, derivative = hermite_segments(
             self._p0[segment], self._p1[segment], self._m0[segment], self._m1[segment], self._h[segment], g - segment
         )
-        norm = np.linalg.norm(derivative, axis=1, keepdims=True)
+        speed = norm(derivative, axis=1, keepdims=True)
         shape = (c, len(t), position.shape[1])
-        return position.reshape(shape), (derivative / np.maximum(norm, 1e-300)).reshape(shape)
+        return position.reshape(shape), (derivative / np.maximum(speed, 1e-300)).reshape(shape)
 
     def key_point_fractions(self, index: int) -> np.ndarray:
         """(n,) the arc-length fraction t of each key point of curve ``index``."""
         rows = self._arc[self._first[index] : self._first[index] + self.segments[index]]
         return np.concatenate(([0.0], rows[:, -1])) / self.lengths[index]
+
+
+#: the local parameters of a segment's arc-length tabulation (made once: np.linspace costs more than using it)
+_DENSE_LOCAL = np.linspace(0.0, 1.0, SkeletonCurves.DENSITY + 1)
+_DENSE_LOCAL.setflags(write=False)
 
 
 class SkeletonCurve:
@@ -154,6 +159,10 @@ class SkeletonCurve:
     def key_point_fractions(self) -> np.ndarray:
         """(n,) the arc-length fraction t of each key point."""
         return self._curves.key_point_fractions(0)
+
+
+_IDENTITY = np.eye(3)
+_IDENTITY.setflags(write=False)
 
 
 def rotation_minimizing_frames(tangents: np.ndarray, first_normal: np.ndarray):
@@ -193,8 +202,8 @@ def rotation_minimizing_frames(tangents: np.ndarray, first_normal: np.ndarray):
         axis=-1,
     ).reshape(c, s - 1, 3, 3)
     # Rodrigues: R = I + K + K^2 / (1 + cos); antiparallel steps (cos ~ -1) do not occur on sampled curves
-    steps = np.eye(3) + skew + (skew @ skew) / np.maximum(1.0 + cos, 1e-12)[..., None, None]
-    transport = np.concatenate((np.broadcast_to(np.eye(3), (c, 1, 3, 3)), steps), axis=1)
+    steps = _IDENTITY + skew + (skew @ skew) / np.maximum(1.0 + cos, 1e-12)[..., None, None]
+    transport = np.concatenate((np.broadcast_to(_IDENTITY, (c, 1, 3, 3)), steps), axis=1)
     offset = 1
     while offset < s:  # inclusive scan: transport[j] = steps[j-1] @ ... @ steps[0]
         transport[:, offset:] = transport[:, offset:] @ transport[:, :-offset]
@@ -203,5 +212,5 @@ def rotation_minimizing_frames(tangents: np.ndarray, first_normal: np.ndarray):
     normals = normals[..., 0]
     # re-orthonormalise against round-off
     normals -= np.sum(normals * tangents, axis=-1, keepdims=True) * tangents
-    normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
+    normals /= norm(normals, axis=-1, keepdims=True)
     return normals, cross(tangents, normals)

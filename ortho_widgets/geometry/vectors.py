@@ -19,6 +19,13 @@ def dot(a, b) -> np.ndarray:
     return np.sum(np.asarray(a) * np.asarray(b), axis=-1)
 
 
+def norm(v, axis: int = -1, keepdims: bool = False) -> np.ndarray:
+    """Euclidean lengths along ``axis``: ``np.linalg.norm``'s arithmetic (the root of the summed squares)
+    without its wrapper's cost."""
+    v = np.asarray(v, dtype=np.float64)
+    return np.sqrt(np.add.reduce(v * v, axis=axis, keepdims=keepdims))
+
+
 def unit(v) -> np.ndarray:
     """(..., d) vectors scaled to unit length (zero vectors stay zero)."""
     v = np.asarray(v, dtype=np.float64)
