@@ -309,11 +309,13 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     anywhere gets ``tolerances.fallback_radius`` of its length.
     """
     warnings = []
+    # plain ints: IntEnum members in numpy expressions cost several times the comparison
+    occluded, interpolated, fallback_code = int(Source.OCCLUDED), int(Source.INTERPOLATED), int(Source.FALLBACK)
     world = {view: fill_missing(boundaries[view].world(), skeletons.t) for view in VIEW_NAMES}
     for view in VIEW_NAMES:
         vb: ViewBoundaries = boundaries[view]
         # hidden samples (OCCLUDED) are the refinement's to report
-        missing = (np.isnan(vb.distance) & (vb.source != Source.OCCLUDED)).mean(axis=(1, 2))
+        missing = (np.isnan(vb.distance) & (vb.source != occluded)).mean(axis=(1, 2))
         for index in np.flatnonzero(missing > 0.5):
             warnings.append(
                 f"part {skeletons.names[index]!r}: no edge found for {missing[index]:.0%} of its {view} boundary; "
@@ -325,7 +327,7 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         plus, minus = w[..., 0].copy(), w[..., 1].copy()
         w[..., 0] = np.where(empty[:, None, 0], minus, plus)
         w[..., 1] = np.where(empty[:, None, 1], plus, minus)
-        vb.source[np.broadcast_to(empty[:, None, :], vb.source.shape)] = Source.FALLBACK
+        vb.source[np.broadcast_to(empty[:, None, :], vb.source.shape)] = fallback_code
     front, side = world["front"], world["side"]
     front_none, side_none = np.isnan(front).all(axis=(1, 2)), np.isnan(side).all(axis=(1, 2))
     both = front_none & side_none
@@ -340,8 +342,8 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     world["side"] = np.where(both[:, None, None], default, np.where(side_none[:, None, None], front_mean, side))
     for view in VIEW_NAMES:
         vb = boundaries[view]
-        fallback = np.isnan(vb.distance) & (vb.source != Source.INTERPOLATED) & (vb.source != Source.OCCLUDED)
-        vb.source[fallback] = Source.FALLBACK
+        fallback = np.isnan(vb.distance) & (vb.source != interpolated) & (vb.source != occluded)
+        vb.source[fallback] = fallback_code
     e1, e2 = skeletons.axes
     radii = quadrant_radii(world["front"], world["side"], e1, e2, skeletons.m_side)
     floor = tolerances.min_radius_px / cameras.front.pixels_per_unit

@@ -9,6 +9,8 @@ modeling"); each quadrant gets its own semi-axes, so a part need not be centred 
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from ..geometry.vectors import cross, dot, unit
@@ -94,6 +96,16 @@ def quadrant_radii(front: np.ndarray, side: np.ndarray, e1: np.ndarray, e2: np.n
     return np.stack((a_plus, a_minus, b_plus, b_minus), axis=-1)
 
 
+@lru_cache(maxsize=16)
+def _ring_directions(ring: int) -> tuple[np.ndarray, np.ndarray]:
+    """(ring,) cosines and sines of a ring's vertex angles (read-only: shared between calls)."""
+    angles = np.linspace(0.0, 2.0 * np.pi, ring, endpoint=False)
+    cos, sin = np.cos(angles), np.sin(angles)
+    for array in (cos, sin):
+        array.setflags(write=False)
+    return cos, sin
+
+
 def ring_offsets(normals, binormals, e1, e2, radii, ring: int) -> np.ndarray:
     """Vertex offsets of each cross-section ring from its skeleton sample.
 
@@ -112,8 +124,7 @@ def ring_offsets(normals, binormals, e1, e2, radii, ring: int) -> np.ndarray:
     -------
     offsets : (..., ring, 3) float
     """
-    angles = np.linspace(0.0, 2.0 * np.pi, ring, endpoint=False)
-    cos, sin = np.cos(angles), np.sin(angles)
+    cos, sin = _ring_directions(ring)
     u = cos[:, None] * normals[..., None, :] + sin[:, None] * binormals[..., None, :]  # (..., ring, 3)
     x = np.einsum("...ki,...i->...k", u, e1)
     y = np.einsum("...ki,...i->...k", u, e2)
