@@ -39,15 +39,17 @@ class Silhouettes:
 
     Attributes
     ----------
-    normals : (m, 4, 2) float, the unit inward normals of each quadrilateral's four edges (pixels)
-    offsets : (m, 4) float, ``normals . corner`` of each edge's first corner: a point p is inside by
-        ``normals . p - offsets`` pixels from that edge (negative outside)
+    normal_x, normal_y : (m, 4) float, the x and y components of the unit inward normals of each
+        quadrilateral's four edges (pixels; apart, as numpy is slow over a trailing axis of length 2)
+    offsets : (m, 4) float, ``normal . corner`` of each edge's first corner: a point p is inside by
+        ``normal . p - offsets`` pixels from that edge (negative outside)
     lo, hi : (m, 2) float, each quadrilateral's bounding box
     part : (m,) int, the part each quadrilateral belongs to
     depth : (m,) float, the depth of that part's skeleton there (world units, larger is nearer)
     """
 
-    normals: np.ndarray
+    normal_x: np.ndarray
+    normal_y: np.ndarray
     offsets: np.ndarray
     lo: np.ndarray
     hi: np.ndarray
@@ -67,7 +69,8 @@ class Silhouettes:
         normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-12)
         offsets = np.einsum("mkj,mkj->mk", normals, corners)
         return cls(
-            normals,
+            np.ascontiguousarray(normals[..., 0]),
+            np.ascontiguousarray(normals[..., 1]),
             offsets,
             corners.min(axis=1),
             corners.max(axis=1),
@@ -80,7 +83,8 @@ class Silhouettes:
         pieces = list(pieces)
         if not pieces:
             return cls(
-                np.zeros((0, 4, 2)),
+                np.zeros((0, 4)),
+                np.zeros((0, 4)),
                 np.zeros((0, 4)),
                 np.zeros((0, 2)),
                 np.zeros((0, 2)),
@@ -178,7 +182,7 @@ def hidden_hits(hits, depth, silhouettes: Silhouettes, *, tolerance: float, marg
 
     Parameters
     ----------
-    hits : (r, 2) float, pixels where rays stopped
+    hits : (r, 2) float, pixels where rays stopped (or a pair (x, y) of (r,) arrays)
     depth : (r,) float, the depth of the skeleton samples the rays start from
     silhouettes : of the parts that may hide the rays' part (not the part itself, nor its twins)
     tolerance : pixels: a hit this close outside a silhouette is on its outline
@@ -192,34 +196,43 @@ def hidden_hits(hits, depth, silhouettes: Silhouettes, *, tolerance: float, marg
 
 
 def covered(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=None) -> np.ndarray:
-    """(r,) bool: the (r, 2) hits on or inside (within ``tolerance`` pixels) any of the silhouettes whose
+    """(r,) bool: the (r, 2) hits (or (x, y)) on or inside (within ``tolerance`` pixels) any of the silhouettes whose
     depth there exceeds ``nearer_than`` (r,) (any silhouette when None)."""
     inside, nearer = coverage(hits, silhouettes, tolerance=tolerance, nearer_than=nearer_than)
     return inside if nearer_than is None else nearer
 
 
 def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=None):
-    """((r,) bool, (r,) bool): the (r, 2) hits on or inside any silhouette, and those where one is nearer
-    than ``nearer_than`` (r,) (all False when None).
+    """((r,) bool, (r,) bool): the (r, 2) hits (or a pair (x, y) of (r,) arrays) on or inside any
+    silhouette, and those where one is nearer than ``nearer_than`` (r,) (all False when None).
 
     On or inside a quadrilateral: within ``tolerance`` of the inner side of each of its edges, and within
     ``tolerance`` of its bounding box (without the box a thin quadrilateral's widened corners would reach
     far beyond it). Each hit's answer depends on that hit alone, whatever else is asked with it.
     """
-    hits = np.asarray(hits, dtype=np.float64)
-    inside = np.zeros(len(hits), bool)
+    if isinstance(hits, tuple):
+        x, y = hits
+    else:
+        hits = np.asarray(hits, dtype=np.float64)
+        x, y = hits[:, 0], hits[:, 1]
+    inside = np.zeros(len(x), bool)
     nearer = inside.copy()
-    if not len(hits) or not len(silhouettes):
+    if not len(x) or not len(silhouettes):
         return inside, nearer
     lo, hi = silhouettes.lo - tolerance, silhouettes.hi + tolerance
-    x, y = hits[:, :1], hits[:, 1:]
-    pair_hit, pair_quad = np.nonzero((x >= lo[:, 0]) & (x <= hi[:, 0]) & (y >= lo[:, 1]) & (y <= hi[:, 1]))
-    if not pair_hit.size:
+    x, y = x[:, None], y[:, None]
+    # (flat indices: np.nonzero of a 2-D mask costs several times as much)
+    pair = np.flatnonzero((x >= lo[:, 0]) & (x <= hi[:, 0]) & (y >= lo[:, 1]) & (y <= hi[:, 1]))
+    if not pair.size:
         return inside, nearer
+    pair_hit, pair_quad = np.divmod(pair, len(lo))
     # each pair's distances inside its quadrilateral's four edges, element by element (the same for a hit
     # however many others are asked with it)
-    normals, at = silhouettes.normals[pair_quad], hits[pair_hit]
-    margins = at[:, :1] * normals[..., 0] + at[:, 1:] * normals[..., 1] - silhouettes.offsets[pair_quad]
+    margins = (
+        x[pair_hit] * silhouettes.normal_x[pair_quad]
+        + y[pair_hit] * silhouettes.normal_y[pair_quad]
+        - silhouettes.offsets[pair_quad]
+    )
     within = margins.min(axis=1) >= -tolerance
     inside[pair_hit[within]] = True
     if nearer_than is not None:

@@ -76,35 +76,34 @@ class RegionMap:
             chain.append(np.where(previous >= 0, predecessors[np.maximum(previous, 0)], -1))
         return cls(ink, paper, int(n_paper), root, np.stack(chain[:-1] or chain, axis=1))
 
-    def _pixels(self, points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Padded (row, col) of (..., 2) pixel points (or of a pair (x, y) of (...) arrays) and whether
-        each lies in the image."""
+    def _pixels(self, points) -> np.ndarray:
+        """Flat indices into the padded label images of (..., 2) pixel points (or of a pair (x, y) of (...)
+        arrays); 0, a pixel of the padding strip (ink label 0, paper label ``root``), for points off the
+        image or NaN."""
         if isinstance(points, tuple):
             x, y = points
         else:
             points = np.asarray(points, dtype=np.float64)
             x, y = points[..., 0], points[..., 1]
-        finite = np.isfinite(x) & np.isfinite(y)
-        col = np.floor(np.where(finite, x, -1.0)).astype(np.intp) + 1
-        row = np.floor(np.where(finite, y, -1.0)).astype(np.intp) + 1
         h, w = self.ink.shape
-        inside = (row >= 1) & (row < h - 1) & (col >= 1) & (col < w - 1) & finite
-        return np.where(inside, row, 0), np.where(inside, col, 0), inside
+        # NaN compares False: no finiteness test needed; on the image, truncation is the floor
+        inside = (x >= 0.0) & (x < w - 2) & (y >= 0.0) & (y < h - 2)
+        col = np.where(inside, x, -1.0).astype(np.intp)
+        row = np.where(inside, y, -1.0).astype(np.intp)
+        return row * w + col + (w + 1)
 
     def ink_at(self, points) -> np.ndarray:
         """(...) ink labels under (..., 2) pixel points (or (x, y)); 0 on paper, off the image or at NaN points."""
-        row, col, inside = self._pixels(points)
-        return np.where(inside, self.ink[row, col], 0)
+        return np.take(self.ink, self._pixels(points))
 
     def paper_at(self, points) -> np.ndarray:
         """(...) paper labels under (..., 2) pixel points; the outside off the image, 0 on ink."""
-        row, col, inside = self._pixels(points)
-        return np.where(inside, self.paper[row, col], self.root)
+        return np.take(self.paper, self._pixels(points))
 
     def labels_at(self, points) -> tuple[np.ndarray, np.ndarray]:
         """(...) ink and paper labels under (..., 2) pixel points: :meth:`ink_at` and :meth:`paper_at`."""
-        row, col, inside = self._pixels(points)
-        return np.where(inside, self.ink[row, col], 0), np.where(inside, self.paper[row, col], self.root)
+        index = self._pixels(points)
+        return np.take(self.ink, index), np.take(self.paper, index)
 
     def part_regions(self, origins, *, share: float, min_seeds: int) -> np.ndarray:
         """Which paper components make up each part's region.

@@ -54,6 +54,10 @@ _STEP = 0.5
 _PROBE = 0.75
 #: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
 _END_ON = 0.9
+# Source codes as plain ints: an IntEnum member in a numpy expression costs several times as much
+_EDGE, _MARK, _OCCLUDED, _INTERPOLATED = (
+    int(code) for code in (Source.EDGE, Source.MARK, Source.OCCLUDED, Source.INTERPOLATED)
+)
 
 
 def _median(values) -> np.ndarray:
@@ -68,13 +72,16 @@ def _in_view(items, view: str) -> list:
 
 
 def _ink_labels(regions: RegionMap, hits, directions) -> np.ndarray:
-    """(r,) ink labels at (r, 2) hit points; a point between two pixels of its line probes along its ray."""
+    """(...) ink labels at hit points, given as (x, y) pairs of (...) arrays like their ray ``directions``;
+    a point between two pixels of its line probes along its ray."""
+    (x, y), (dx, dy) = hits, directions
     labels = regions.ink_at(hits)
-    missing = np.flatnonzero(labels == 0)
-    if missing.size:
+    missing = labels == 0
+    if missing.any():
+        x, y, dx, dy = x[missing], y[missing], dx[missing], dy[missing]
         labels[missing] = np.maximum(
-            regions.ink_at(hits[missing] - _PROBE * directions[missing]),
-            regions.ink_at(hits[missing] + _PROBE * directions[missing]),
+            regions.ink_at((x - _PROBE * dx, y - _PROBE * dy)),
+            regions.ink_at((x + _PROBE * dx, y + _PROBE * dy)),
         )
     return labels
 
@@ -102,7 +109,7 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
     for p, regions in enumerate(maps):
         if among is None or among[p]:
             groups.setdefault(id(regions), []).append(p)
-    sign = np.array([1.0, -1.0])[None, None, :, None]
+    sign = np.array([1.0, -1.0])
     for members in groups.values():
         regions = maps[members[0]]
         region = regions.part_regions(
@@ -110,9 +117,10 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
         )
         enclosed = regions.enclosed(region)
         # a line the part's rays meet on both sides of one sample surrounds the skeleton: an outline
-        d = directions[members][:, :, None, :] * sign
-        hits = origins[members][:, :, None, :] + distance[members][..., None] * d
-        found = _ink_labels(regions, hits.reshape(-1, 2), d.reshape(-1, 2)).reshape(len(members), s, 2)
+        # ((k, s, 2) arrays per coordinate: numpy loops slowly over a trailing axis of length 2)
+        o, d, along = origins[members], directions[members], distance[members]
+        dx, dy = d[..., :1] * sign, d[..., 1:] * sign
+        found = _ink_labels(regions, (o[..., :1] + along * dx, o[..., 1:] + along * dy), (dx, dy))
         both = (found[..., 0] == found[..., 1]) & (found[..., 0] > 0)
         rows, samples = np.nonzero(both)
         enclosed[rows, found[rows, samples, 0]] = False
@@ -442,19 +450,19 @@ def refine_view(
             on_cap = np.min([polyline_distance(hits, stroke) for stroke in caps[p]], axis=0)
             distance[on_cap <= settings.outline_tolerance_px] = np.nan
         distance[np.repeat(capped[p], 2)] = np.nan
-        source = np.where(np.isfinite(distance), Source.EDGE, np.where(passed, Source.OCCLUDED, Source.INTERPOLATED))
+        source = np.where(np.isfinite(distance), _EDGE, np.where(passed, _OCCLUDED, _INTERPOLATED))
         if edges[p] is not None:
             hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
             on_mark, inside = pixel_values(edges[p].marked, hits)
-            source[np.isfinite(distance) & on_mark & inside] = Source.MARK
+            source[np.isfinite(distance) & on_mark & inside] = _MARK
         vb.distance[p] = distance.reshape(s, 2)
         vb.source[p] = source.reshape(s, 2).astype(np.int8)
         if passed.any():
             # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
             covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=ROUND_OFF_PX, margin=margin)
             span[np.repeat(covered_origin, 2)] = np.nan
-            vb.hidden[p] = np.where((source == Source.OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
-        occluded = np.mean(source == Source.OCCLUDED)
+            vb.hidden[p] = np.where((source == _OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
+        occluded = np.count_nonzero(source == _OCCLUDED) / source.size
         if occluded > 0.5:
             warnings.append(
                 f"part {parts[p].name!r}: {occluded:.0%} of its {view} boundary is hidden behind nearer parts; "
@@ -538,9 +546,9 @@ def _march_part(
         ray = np.flatnonzero(pending)
         if not ray.size:
             break
-        hits = origins[ray] + distance[ray, None] * directions[ray]
-        probes.append(np.column_stack((hits, depth[ray])))
-        skip = stray[_ink_labels(regions, hits, directions[ray])]
+        hits = ray_points(origins[ray], directions[ray], distance[ray])  # (x, y)
+        probes.append(np.column_stack((*hits, depth[ray])))
+        skip = stray[_ink_labels(regions, hits, (directions[ray, 0], directions[ray, 1]))]
         hidden = np.zeros(len(ray), bool)
         if len(others):
             hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px, margin=margin)
@@ -548,7 +556,7 @@ def _march_part(
                 hidden &= ~covered(hits, doubles, tolerance=settings.outline_tolerance_px)
         skip |= hidden
         if marked is not None:
-            on_mark, inside = pixel_values(marked, hits)
+            on_mark, inside = pixel_values(marked, np.column_stack(hits))
             skip &= ~(on_mark & inside)
         go = ray[skip]
         pending[:] = False
