@@ -78,18 +78,19 @@ class RegionMap:
 
     def _pixels(self, points) -> np.ndarray:
         """Flat indices into the padded label images of (..., 2) pixel points (or of a pair (x, y) of (...)
-        arrays); 0, a pixel of the padding strip (ink label 0, paper label ``root``), for points off the
-        image or NaN."""
+        arrays).
+
+        A point off the image or NaN is clamped into the padding strip (``fmax`` ignores NaN), whose
+        labels are the answers there: ink 0, paper ``root``.
+        """
         if isinstance(points, tuple):
             x, y = points
         else:
             points = np.asarray(points, dtype=np.float64)
             x, y = points[..., 0], points[..., 1]
         h, w = self.ink.shape
-        # NaN compares False: no finiteness test needed; on the image, truncation is the floor
-        inside = (x >= 0.0) & (x < w - 2) & (y >= 0.0) & (y < h - 2)
-        col = np.where(inside, x, -1.0).astype(np.intp)
-        row = np.where(inside, y, -1.0).astype(np.intp)
+        col = np.floor(np.fmin(np.fmax(x, -1.0), w - 2.0)).astype(np.intp)
+        row = np.floor(np.fmin(np.fmax(y, -1.0), h - 2.0)).astype(np.intp)
         return row * w + col + (w + 1)
 
     def ink_at(self, points) -> np.ndarray:

@@ -50,8 +50,8 @@ from .settings import RefinementSettings
 _PAST_INK = 3.0
 #: (px) spacing of the reads along a ray past a dip
 _STEP = 0.5
-#: (px) ink labels are also read this far before and after a hit (a line centre between two pixels)
-_PROBE = 0.75
+#: (px) ink labels are read at a hit, and this far before and after it (a line centre between two pixels)
+_PROBES = np.array([0.0, -0.75, 0.75])
 #: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
 _END_ON = 0.9
 # Source codes as plain ints: an IntEnum member in a numpy expression costs several times as much
@@ -75,15 +75,9 @@ def _ink_labels(regions: RegionMap, hits, directions) -> np.ndarray:
     """(...) ink labels at hit points, given as (x, y) pairs of (...) arrays like their ray ``directions``;
     a point between two pixels of its line probes along its ray."""
     (x, y), (dx, dy) = hits, directions
-    labels = regions.ink_at(hits)
-    missing = labels == 0
-    if missing.any():
-        x, y, dx, dy = x[missing], y[missing], dx[missing], dy[missing]
-        labels[missing] = np.maximum(
-            regions.ink_at((x - _PROBE * dx, y - _PROBE * dy)),
-            regions.ink_at((x + _PROBE * dx, y + _PROBE * dy)),
-        )
-    return labels
+    # the hit and its two probes read at once (fewer steps than reading the probes where needed)
+    labels, before, after = regions.ink_at((x + np.multiply.outer(_PROBES, dx), y + np.multiply.outer(_PROBES, dy)))
+    return np.where(labels == 0, np.maximum(before, after), labels)
 
 
 def stray_lines(maps, origins, distance, directions, settings: RefinementSettings, *, among=None):
