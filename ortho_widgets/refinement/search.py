@@ -149,9 +149,11 @@ def closed_profile(distance, window: int) -> np.ndarray:
     comes out lower than the hits. NaN where the window held no hit.
     """
     distance = np.asarray(distance, dtype=np.float64)
-    up = ndimage.maximum_filter1d(np.where(np.isnan(distance), -np.inf, distance), window, axis=-2, mode="nearest")
-    closed = ndimage.minimum_filter1d(np.where(np.isneginf(up), np.inf, up), window, axis=-2, mode="nearest")
-    closed[np.isinf(closed)] = np.nan
+    # (fmax drops NaN; comparisons with the infinities rather than np.isneginf and np.isinf: fewer steps)
+    up = ndimage.maximum_filter1d(np.fmax(distance, -np.inf), window, axis=-2, mode="nearest")
+    up[up == -np.inf] = np.inf
+    closed = ndimage.minimum_filter1d(up, window, axis=-2, mode="nearest")
+    closed[closed == np.inf] = np.nan
     return closed
 
 
@@ -246,10 +248,7 @@ def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: 
 def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
     """(c, 2 s, 2) origins and unit directions of every part's rays, +m and -m interleaved."""
     c, s = vb.origins.shape[:2]
-    sign = np.array([1.0, -1.0])
-    origins = np.repeat(vb.origins[:, :, None, :], 2, axis=2).reshape(c, 2 * s, 2)
-    directions = (vb.directions[:, :, None, :] * sign[None, None, :, None]).reshape(c, 2 * s, 2)
-    return origins, directions
+    return np.repeat(vb.origins, 2, axis=1), np.stack((vb.directions, -vb.directions), axis=2).reshape(c, 2 * s, 2)
 
 
 def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, settings, *, frozen=None) -> list:
@@ -547,7 +546,8 @@ def _march_part(
         if len(others):
             hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px, margin=margin)
             if len(doubles) and hidden.any():
-                hidden &= ~covered(hits, doubles, tolerance=settings.outline_tolerance_px)
+                at = np.flatnonzero(hidden)  # each hit's answer is its own: only the hidden ones are asked
+                hidden[at] = ~covered((hits[0][at], hits[1][at]), doubles, tolerance=settings.outline_tolerance_px)
         skip |= hidden
         if marked is not None:
             on_mark, inside = pixel_values(marked, np.column_stack(hits))
