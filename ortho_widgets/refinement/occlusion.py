@@ -221,8 +221,8 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
         return inside, nearer
     lo, hi = silhouettes.lo - tolerance, silhouettes.hi + tolerance
     x, y = x[:, None], y[:, None]
-    # (flat indices: np.nonzero of a 2-D mask costs several times as much)
-    pair = np.flatnonzero((x >= lo[:, 0]) & (x <= hi[:, 0]) & (y >= lo[:, 1]) & (y <= hi[:, 1]))
+    # (flat indices: nonzero of a 2-D mask costs several times as much)
+    pair = ((x >= lo[:, 0]) & (x <= hi[:, 0]) & (y >= lo[:, 1]) & (y <= hi[:, 1])).ravel().nonzero()[0]
     if not pair.size:
         return inside, nearer
     pair_hit, pair_quad = np.divmod(pair, len(lo))
@@ -283,7 +283,7 @@ def twin_pairs(origins_a, widths_a, origins_b, widths_b, *, distance_px: float, 
     # a sample's distance to the other polyline is at most its distance to the other's sample of the same
     # index (or, for skeletons drawn the other way round, of the mirrored index): skeletons that run
     # together sample by sample (a symmetric pair seen from the side) are twins without the polyline test
-    tested = np.flatnonzero(twin)
+    tested = twin.nonzero()[0]
     a, b = origins_a[tested], origins_b[tested]
     close = np.minimum(_squared(a - b).max(axis=-1), _squared(a - b[:, ::-1]).max(axis=-1)) <= limit
     for k in tested[~close]:

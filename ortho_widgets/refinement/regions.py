@@ -77,7 +77,7 @@ class RegionMap:
         return cls(ink, paper, int(n_paper), root, np.stack(chain[:-1] or chain, axis=1))
 
     def _pixels(self, points) -> np.ndarray:
-        """Flat indices into the padded label images of (..., 2) pixel points (or of a pair (x, y) of (...)
+        """Flat indices into the (raveled) padded label images of (..., 2) pixel points (or of a pair (x, y) of (...)
         arrays).
 
         A point off the image or NaN is clamped into the padding strip (``fmax`` ignores NaN), whose
@@ -95,16 +95,16 @@ class RegionMap:
 
     def ink_at(self, points) -> np.ndarray:
         """(...) ink labels under (..., 2) pixel points (or (x, y)); 0 on paper, off the image or at NaN points."""
-        return np.take(self.ink, self._pixels(points))
+        return self.ink.ravel()[self._pixels(points)]
 
     def paper_at(self, points) -> np.ndarray:
         """(...) paper labels under (..., 2) pixel points; the outside off the image, 0 on ink."""
-        return np.take(self.paper, self._pixels(points))
+        return self.paper.ravel()[self._pixels(points)]
 
     def labels_at(self, points) -> tuple[np.ndarray, np.ndarray]:
         """(...) ink and paper labels under (..., 2) pixel points: :meth:`ink_at` and :meth:`paper_at`."""
         index = self._pixels(points)
-        return np.take(self.ink, index), np.take(self.paper, index)
+        return self.ink.ravel()[index], self.paper.ravel()[index]
 
     def part_regions(self, origins, *, share: float, min_seeds: int) -> np.ndarray:
         """Which paper components make up each part's region.

@@ -190,7 +190,7 @@ def pass_dips(
         its hit. The ray is read every half pixel, in one pass for all dips.
     """
     distance = distance.copy()
-    ray = np.flatnonzero(short)
+    ray = short.nonzero()[0]
     if marked is not None and ray.size:
         on_mark, inside = pixel_values(marked, origins[ray] + distance[ray, None] * directions[ray])
         ray = ray[~(on_mark & inside)]
@@ -227,7 +227,7 @@ def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: 
     s = distance.shape[1]
     short, profile = dips(distance, settings)
     groups: dict[int, list[int]] = {}
-    for p in np.flatnonzero(short.any(axis=(1, 2))):
+    for p in short.any(axis=(1, 2)).nonzero()[0]:
         groups.setdefault(id(fields[p]), []).append(p)
     for members in groups.values():
         first = members[0]
@@ -262,7 +262,7 @@ def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, s
     c, s = boundaries.origins.shape[:2]
     frozen = np.zeros(c, bool) if frozen is None else frozen
     edges = [None] * c
-    own = np.flatnonzero(~frozen)
+    own = (~frozen).nonzero()[0]
     if not own.size:
         return edges
     rays_o, rays_d = _rays(boundaries)
@@ -337,7 +337,7 @@ def refine_view(
     rays_o, rays_d = _rays(vb)
     toward = camera.toward
     # rounded, so that parts moved by whole pixels (one depth margin apart) compare alike in any batch
-    depth = np.round(camera.depth(positions.reshape(-1, 3)).reshape(c, s), DEPTH_DECIMALS)
+    depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s).round(DEPTH_DECIMALS)
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
     end_on = _median(np.abs(tangents @ toward)) > _END_ON
@@ -352,9 +352,9 @@ def refine_view(
 
     warnings = []
     outside = np.zeros(c)
-    for p in np.flatnonzero(~frozen):  # a part with marks: its own map
+    for p in (~frozen).nonzero()[0]:  # a part with marks: its own map
         outside[p] = maps[p].outside_share(vb.origins[p : p + 1])[0]
-    for p in np.flatnonzero((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))):
+    for p in ((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))).nonzero()[0]:
         warnings.append(
             f"part {parts[p].name!r}: in the {view} view its skeleton lies mostly outside any closed outline, "
             "so lines inside it are not told apart from its outline (close the outline with an edge mark)"
@@ -376,7 +376,8 @@ def refine_view(
     )
     # an end section seen obliquely: its depth half-width times how much the tangent points at the camera
     tilt = np.abs(tangents[:, [0, -1]] @ toward)
-    end_height = 0.5 * np.nan_to_num(other_widths)[:, None] * tilt * camera.pixels_per_unit
+    known_widths = np.where(np.isnan(other_widths), 0.0, other_widths)  # (np.nan_to_num: slower; never inf)
+    end_height = 0.5 * known_widths[:, None] * tilt * camera.pixels_per_unit
     silhouettes: dict[int, Silhouettes] = {}
 
     def silhouette(q: int) -> Silhouettes:
@@ -389,7 +390,7 @@ def refine_view(
     # nearest part first; a part with nothing to pass and no strokes keeps its first hits
     probes = {
         p: np.column_stack((points[p][found], np.broadcast_to(depth[p][:, None], found.shape)[found]))
-        for p in np.flatnonzero(~frozen)
+        for p in (~frozen).nonzero()[0]
         for found in [np.isfinite(vb.distance[p])]
     }
     first_stray = [not frozen[p] and stray[p][labels[p]].any() for p in range(c)]
@@ -402,8 +403,8 @@ def refine_view(
             first_stray[p] or occluders[p].any() or edges[p] is not None or additions[p] or caps[p] or capped[p].any()
         ):
             continue  # its probes: its first hits
-        others = Silhouettes.concatenate(silhouette(q) for q in np.flatnonzero(occluders[p]))
-        doubles = Silhouettes.concatenate(silhouette(q) for q in np.flatnonzero(twin[p]))
+        others = Silhouettes.concatenate(silhouette(q) for q in occluders[p].nonzero()[0])
+        doubles = Silhouettes.concatenate(silhouette(q) for q in twin[p].nonzero()[0])
         estimate = 0.5 * other_widths[p] * camera.pixels_per_unit
         before = vb.distance[p].copy()
         distance, passed, span, probes[p] = _march_part(
@@ -476,7 +477,7 @@ def refine_view(
 
     # what others read of each part, and where it reads them (for incremental updates)
     vb.contacts = [None] * c
-    for p in np.flatnonzero(~frozen):
+    for p in (~frozen).nonzero()[0]:
         first = part_silhouette(p, vb.origins[p], vb.directions[p], vb.first[p], depth[p], end_height=end_height[p])
         vb.contacts[p] = Contacts(
             vb.origins[p],
@@ -536,7 +537,7 @@ def _march_part(
     pending = np.isfinite(distance)
     probes = [np.zeros((0, 3))]
     for crossing in range(settings.max_crossings + 1):
-        ray = np.flatnonzero(pending)
+        ray = pending.nonzero()[0]
         if not ray.size:
             break
         hits = ray_points(origins[ray], directions[ray], distance[ray])  # (x, y)
@@ -546,7 +547,7 @@ def _march_part(
         if len(others):
             hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px, margin=margin)
             if len(doubles) and hidden.any():
-                at = np.flatnonzero(hidden)  # each hit's answer is its own: only the hidden ones are asked
+                at = hidden.nonzero()[0]  # each hit's answer is its own: only the hidden ones are asked
                 hidden[at] = ~covered((hits[0][at], hits[1][at]), doubles, tolerance=settings.outline_tolerance_px)
         skip |= hidden
         if marked is not None:
