@@ -219,18 +219,14 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
     nearer = inside.copy()
     if not len(x) or not len(silhouettes):
         return inside, nearer
-    lo, hi = silhouettes.lo - tolerance, silhouettes.hi + tolerance
-    x, y = x[:, None], y[:, None]
-    # (flat indices: nonzero of a 2-D mask costs several times as much)
-    pair = ((x >= lo[:, 0]) & (x <= hi[:, 0]) & (y >= lo[:, 1]) & (y <= hi[:, 1])).ravel().nonzero()[0]
-    if not pair.size:
+    pair_hit, pair_quad = _box_pairs(x, y, silhouettes.lo - tolerance, silhouettes.hi + tolerance)
+    if not pair_hit.size:
         return inside, nearer
-    pair_hit, pair_quad = np.divmod(pair, len(lo))
     # each pair's distances inside its quadrilateral's four edges, element by element (the same for a hit
     # however many others are asked with it)
     margins = (
-        x[pair_hit] * silhouettes.normal_x[pair_quad]
-        + y[pair_hit] * silhouettes.normal_y[pair_quad]
+        x[pair_hit, None] * silhouettes.normal_x[pair_quad]
+        + y[pair_hit, None] * silhouettes.normal_y[pair_quad]
         - silhouettes.offsets[pair_quad]
     )
     within = margins.min(axis=1) >= -tolerance
@@ -239,6 +235,28 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
         nearer_pair = within & (silhouettes.depth[pair_quad] > np.asarray(nearer_than)[pair_hit])
         nearer[pair_hit[nearer_pair]] = True
     return inside, nearer
+
+
+def _box_pairs(x, y, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """The (hit, box) index pairs, each (k,) int in flat order, of the (r,) points ``x``, ``y`` inside the
+    (m, 2) boxes ``lo`` to ``hi``.
+
+    y is tested first on the whole (r, m) matrix and x on the pairs that pass: a part's quadrilaterals
+    are mostly short in y (limbs and trunks run down the drawing), so few pass. Where more than a quarter
+    do (a part lying across), x is tested on the whole matrix as well.
+    """
+    column = y[:, None]
+    near = (column >= lo[:, 1]) & (column <= hi[:, 1])
+    # (flat indices: nonzero of a 2-D mask costs several times as much)
+    pair = near.ravel().nonzero()[0]
+    if 4 * len(pair) > near.size:
+        column = x[:, None]
+        near &= (column >= lo[:, 0]) & (column <= hi[:, 0])
+        return np.divmod(near.ravel().nonzero()[0], len(lo))
+    pair_hit, pair_quad = np.divmod(pair, len(lo))
+    at = x[pair_hit]
+    keep = (at >= lo[pair_quad, 0]) & (at <= hi[pair_quad, 0])
+    return pair_hit[keep], pair_quad[keep]
 
 
 def twins(origins, widths, *, distance_px: float, width_ratio: float, among=None) -> np.ndarray:
