@@ -37,13 +37,16 @@ _WIDEST = 2.0
 class Silhouettes:
     """The parts' silhouettes in one view, as convex quadrilaterals between consecutive skeleton samples.
 
+    The quadrilaterals run along the last axis of every attribute: numpy is slow over a short trailing
+    axis (the four edges, the two coordinates).
+
     Attributes
     ----------
-    normal_x, normal_y : (m, 4) float, the x and y components of the unit inward normals of each
-        quadrilateral's four edges (pixels; apart, as numpy is slow over a trailing axis of length 2)
-    offsets : (m, 4) float, ``normal . corner`` of each edge's first corner: a point p is inside by
+    normal_x, normal_y : (4, m) float, the x and y components of the unit inward normals of each
+        quadrilateral's four edges (pixels)
+    offsets : (4, m) float, ``normal . corner`` of each edge's first corner: a point p is inside by
         ``normal . p - offsets`` pixels from that edge (negative outside)
-    lo, hi : (m, 2) float, each quadrilateral's bounding box
+    lo, hi : (2, m) float, each quadrilateral's bounding box (x, y)
     part : (m,) int, the part each quadrilateral belongs to
     depth : (m,) float, the depth of that part's skeleton there (world units, larger is nearer)
     """
@@ -69,11 +72,11 @@ class Silhouettes:
         normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-12)
         offsets = np.einsum("mkj,mkj->mk", normals, corners)
         return cls(
-            np.ascontiguousarray(normals[..., 0]),
-            np.ascontiguousarray(normals[..., 1]),
-            offsets,
-            corners.min(axis=1),
-            corners.max(axis=1),
+            np.ascontiguousarray(normals[..., 0].T),
+            np.ascontiguousarray(normals[..., 1].T),
+            np.ascontiguousarray(offsets.T),
+            np.ascontiguousarray(corners.min(axis=1).T),
+            np.ascontiguousarray(corners.max(axis=1).T),
             np.asarray(part)[solid],
             np.asarray(depth, dtype=np.float64)[solid],
         )
@@ -83,17 +86,17 @@ class Silhouettes:
         pieces = list(pieces)
         if not pieces:
             return cls(
-                np.zeros((0, 4)),
-                np.zeros((0, 4)),
-                np.zeros((0, 4)),
-                np.zeros((0, 2)),
-                np.zeros((0, 2)),
+                np.zeros((4, 0)),
+                np.zeros((4, 0)),
+                np.zeros((4, 0)),
+                np.zeros((2, 0)),
+                np.zeros((2, 0)),
                 np.zeros(0, np.intp),
                 np.zeros(0),
             )
         if len(pieces) == 1:
             return pieces[0]
-        return cls(*(np.concatenate([getattr(p, f) for p in pieces]) for f in cls.__dataclass_fields__))
+        return cls(*(np.concatenate([getattr(p, f) for p in pieces], axis=-1) for f in cls.__dataclass_fields__))
 
     def __len__(self) -> int:
         return len(self.part)
@@ -222,14 +225,16 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
     pair_hit, pair_quad = _box_pairs(x, y, silhouettes.lo - tolerance, silhouettes.hi + tolerance)
     if not pair_hit.size:
         return inside, nearer
-    # each pair's distances inside its quadrilateral's four edges, element by element (the same for a hit
-    # however many others are asked with it)
+    # (4, k): each pair's distances inside its quadrilateral's four edges, element by element (the same
+    # for a hit however many others are asked with it); take, as numpy's fancy indexing of a 2-D array is
+    # several times slower
+    at_x, at_y = x[pair_hit], y[pair_hit]
     margins = (
-        x[pair_hit, None] * silhouettes.normal_x[pair_quad]
-        + y[pair_hit, None] * silhouettes.normal_y[pair_quad]
-        - silhouettes.offsets[pair_quad]
+        at_x * silhouettes.normal_x.take(pair_quad, axis=1)
+        + at_y * silhouettes.normal_y.take(pair_quad, axis=1)
+        - silhouettes.offsets.take(pair_quad, axis=1)
     )
-    within = margins.min(axis=1) >= -tolerance
+    within = margins.min(axis=0) >= -tolerance
     inside[pair_hit[within]] = True
     if nearer_than is not None:
         nearer_pair = within & (silhouettes.depth[pair_quad] > np.asarray(nearer_than)[pair_hit])
@@ -239,23 +244,23 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
 
 def _box_pairs(x, y, lo, hi) -> tuple[np.ndarray, np.ndarray]:
     """The (hit, box) index pairs, each (k,) int in flat order, of the (r,) points ``x``, ``y`` inside the
-    (m, 2) boxes ``lo`` to ``hi``.
+    m boxes ``lo`` to ``hi`` ((2, m) corners).
 
     y is tested first on the whole (r, m) matrix and x on the pairs that pass: a part's quadrilaterals
     are mostly short in y (limbs and trunks run down the drawing), so few pass. Where more than a quarter
     do (a part lying across), x is tested on the whole matrix as well.
     """
     column = y[:, None]
-    near = (column >= lo[:, 1]) & (column <= hi[:, 1])
+    near = (column >= lo[1]) & (column <= hi[1])
     # (flat indices: nonzero of a 2-D mask costs several times as much)
     pair = near.ravel().nonzero()[0]
     if 4 * len(pair) > near.size:
         column = x[:, None]
-        near &= (column >= lo[:, 0]) & (column <= hi[:, 0])
-        return np.divmod(near.ravel().nonzero()[0], len(lo))
-    pair_hit, pair_quad = np.divmod(pair, len(lo))
+        near &= (column >= lo[0]) & (column <= hi[0])
+        return np.divmod(near.ravel().nonzero()[0], lo.shape[1])
+    pair_hit, pair_quad = np.divmod(pair, lo.shape[1])
     at = x[pair_hit]
-    keep = (at >= lo[pair_quad, 0]) & (at <= hi[pair_quad, 0])
+    keep = (at >= lo[0][pair_quad]) & (at <= hi[0][pair_quad])
     return pair_hit[keep], pair_quad[keep]
 
 
