@@ -290,7 +290,10 @@ def twins(origins, widths, *, distance_px: float, width_ratio: float, among=None
         tested = among[p] | among[q]
         p, q = p[tested], q[tested]
     w = np.asarray(widths, dtype=np.float64)
-    found = twin_pairs(origins[p], w[p], origins[q], w[q], distance_px=distance_px, width_ratio=width_ratio)
+    # (take: numpy's fancy indexing copies rows several times slower)
+    found = twin_pairs(
+        origins.take(p, axis=0), w[p], origins.take(q, axis=0), w[q], distance_px=distance_px, width_ratio=width_ratio
+    )
     twin[p[found], q[found]] = True
     return twin | twin.T
 
@@ -300,14 +303,14 @@ def twin_pairs(origins_a, widths_a, origins_b, widths_b, *, distance_px: float, 
     ratio = np.maximum(widths_a, widths_b) / np.maximum(np.minimum(widths_a, widths_b), 1e-12)
     limit = distance_px * distance_px
     # cheap test first: the two skeletons' ends coincide (in either order)
-    ends_a, ends_b = origins_a[:, [0, -1]], origins_b[:, [0, -1]]
+    ends_a, ends_b = origins_a.take([0, -1], axis=1), origins_b.take([0, -1], axis=1)
     ends = np.minimum(_squared(ends_a - ends_b).max(axis=-1), _squared(ends_a - ends_b[:, ::-1]).max(axis=-1))
     twin = (ends <= limit) & (ratio <= width_ratio)
     # a sample's distance to the other polyline is at most its distance to the other's sample of the same
     # index (or, for skeletons drawn the other way round, of the mirrored index): skeletons that run
     # together sample by sample (a symmetric pair seen from the side) are twins without the polyline test
     tested = twin.nonzero()[0]
-    a, b = origins_a[tested], origins_b[tested]
+    a, b = origins_a.take(tested, axis=0), origins_b.take(tested, axis=0)
     close = np.minimum(_squared(a - b).max(axis=-1), _squared(a - b[:, ::-1]).max(axis=-1)) <= limit
     for k in tested[~close]:
         a, b = origins_a[k], origins_b[k]

@@ -67,6 +67,12 @@ def _median(values) -> np.ndarray:
     return 0.5 * (middle[:, (s - 1) // 2] + middle[:, s // 2])
 
 
+def _rows(values: np.ndarray, index) -> np.ndarray:
+    """``values[index]`` for an index array or list along the first axis of an array of two or more
+    dimensions, by ``take``: numpy's fancy indexing copies such rows several times slower."""
+    return values.take(index, axis=0)
+
+
 def _in_view(items, view: str) -> list:
     return [item for item in (items or []) if item.view == view]
 
@@ -106,13 +112,11 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
     sign = np.array([1.0, -1.0])
     for members in groups.values():
         regions = maps[members[0]]
-        region = regions.part_regions(
-            origins[members], share=settings.region_share, min_seeds=settings.region_min_seeds
-        )
+        o, d, along = (_rows(a, members) for a in (origins, directions, distance))
+        region = regions.part_regions(o, share=settings.region_share, min_seeds=settings.region_min_seeds)
         enclosed = regions.enclosed(region)
         # a line the part's rays meet on both sides of one sample surrounds the skeleton: an outline
         # ((k, s, 2) arrays per coordinate: numpy loops slowly over a trailing axis of length 2)
-        o, d, along = origins[members], directions[members], distance[members]
         dx, dy = d[..., :1] * sign, d[..., 1:] * sign
         found = _ink_labels(regions, (o[..., :1] + along * dx, o[..., 1:] + along * dy), (dx, dy))
         both = (found[..., 0] == found[..., 1]) & (found[..., 0] > 0)
@@ -200,7 +204,7 @@ def pass_dips(
     limit = (1.0 + settings.dip_tolerance) * target + _PAST_INK
     # read from the dip's own line (the first run of ink) to the limit
     along = distance[ray, None] + np.arange(0.0, float((limit - distance[ray]).max()) + _STEP, _STEP)[None, :]
-    ink, paper = regions.labels_at(ray_points(origins[ray], directions[ray], along))
+    ink, paper = regions.labels_at(ray_points(_rows(origins, ray), _rows(directions, ray), along))
     ink = (ink > 0) & (along <= limit[:, None])
     outside = np.logical_or.accumulate(paper == regions.root, axis=1)
     begins, ends = ink.copy(), ink.copy()
@@ -236,11 +240,11 @@ def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: 
             fields[first],
             maps[first],
             marked,
-            origins[members].reshape(-1, 2),
-            directions[members].reshape(-1, 2),
-            distance[members].reshape(-1),
-            short[members].reshape(-1),
-            profile[members].reshape(-1),
+            _rows(origins, members).reshape(-1, 2),
+            _rows(directions, members).reshape(-1, 2),
+            _rows(distance, members).reshape(-1),
+            _rows(short, members).reshape(-1),
+            _rows(profile, members).reshape(-1),
             settings,
         ).reshape(len(members), s, 2)
 
@@ -273,13 +277,13 @@ def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, s
             edges[p] = part_edges(field, marks)
             boundaries.distance[p] = march_to_edges(edges[p].field, rays_o[p], rays_d[p], diagonal).reshape(s, 2)
     fields = [field if edges[p] is None else edges[p].field for p in own]
-    distance = boundaries.distance[own]
+    distance = _rows(boundaries.distance, own)
     pass_all_dips(
         fields,
         [region_map(f.mask) for f in fields],
         [edges[p] for p in own],
-        rays_o[own],
-        rays_d[own],
+        _rows(rays_o, own),
+        _rows(rays_d, own),
         distance,
         settings,
     )
@@ -369,8 +373,9 @@ def refine_view(
         among=~frozen,  # a frozen part's row is never read
     )
     points = vb.points()
-    extent = np.concatenate((points.reshape(c, -1, 2), vb.origins), axis=1)
-    lo, hi = np.fmin.reduce(extent, axis=1), np.fmax.reduce(extent, axis=1)  # NaN (no hit) ignored
+    # (c, 2, 3 s): numpy reduces slowly over a middle axis followed by a short one
+    extent = np.concatenate((points.reshape(c, -1, 2), vb.origins), axis=1).transpose(0, 2, 1).copy()
+    lo, hi = np.fmin.reduce(extent, axis=2), np.fmax.reduce(extent, axis=2)  # NaN (no hit) ignored
     occluders = occluder_matrix(
         lo, hi, depth.min(axis=1), depth.max(axis=1), twin, tolerance=settings.outline_tolerance_px, margin=margin
     )
@@ -389,7 +394,7 @@ def refine_view(
 
     # nearest part first; a part with nothing to pass and no strokes keeps its first hits
     probes = {
-        p: np.column_stack((points[p][found], np.broadcast_to(depth[p][:, None], found.shape)[found]))
+        p: np.column_stack((points[p][found], depth[p][found.nonzero()[0]]))
         for p in (~frozen).nonzero()[0]
         for found in [np.isfinite(vb.distance[p])]
     }
@@ -540,7 +545,7 @@ def _march_part(
         ray = pending.nonzero()[0]
         if not ray.size:
             break
-        hits = ray_points(origins[ray], directions[ray], distance[ray])  # (x, y)
+        hits = ray_points(_rows(origins, ray), _rows(directions, ray), distance[ray])  # (x, y)
         probes.append(np.column_stack((*hits, depth[ray])))
         skip = stray[_ink_labels(regions, hits, (directions[ray, 0], directions[ray, 1]))]
         hidden = np.zeros(len(ray), bool)
@@ -568,8 +573,9 @@ def _march_part(
         if crossing == settings.max_crossings:
             distance[go] = np.nan
             break
-        start = line_exits(field, origins[go], directions[go], distance[go]) + _PAST_INK
+        go_origins, go_directions = _rows(origins, go), _rows(directions, go)
+        start = line_exits(field, go_origins, go_directions, distance[go]) + _PAST_INK
         limit = np.where(passed[go], reach[go], diagonal) if reach is not None else diagonal
-        distance[go] = march_to_edges(field, origins[go], directions[go], limit, start)
+        distance[go] = march_to_edges(field, go_origins, go_directions, limit, start)
         pending[go] = np.isfinite(distance[go])
     return distance, passed, span, np.concatenate(probes)
