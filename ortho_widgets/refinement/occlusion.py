@@ -63,13 +63,14 @@ class Silhouettes:
     def from_corners(cls, corners, part, depth) -> Silhouettes:
         """From (m, 4, 2) corners in order around each quadrilateral; flat ones (no area) are dropped."""
         corners = np.asarray(corners, dtype=np.float64)
-        following = np.roll(corners, -1, axis=1)
+        following = np.concatenate((corners[:, 1:], corners[:, :1]), axis=1)  # (np.roll: slower)
         area = 0.5 * np.sum(corners[..., 0] * following[..., 1] - following[..., 0] * corners[..., 1], axis=1)
         solid = np.abs(area) > 1e-6  # an end seen edge-on covers nothing
         corners, following = corners[solid], following[solid]
         edge = following - corners
         normals = np.stack((-edge[..., 1], edge[..., 0]), axis=-1) * np.sign(area[solid])[:, None, None]
-        normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-12)
+        # their lengths as np.linalg.norm computes them, in fewer steps
+        normals /= np.maximum(np.sqrt(normals[..., :1] ** 2 + normals[..., 1:] ** 2), 1e-12)
         offsets = np.einsum("mkj,mkj->mk", normals, corners)
         return cls(
             np.ascontiguousarray(normals[..., 0].T),
@@ -102,6 +103,13 @@ class Silhouettes:
         return len(self.part)
 
 
+def medians(values) -> np.ndarray:
+    """(c,) the median of each row of (c, s) ``values`` (as ``np.median(values, axis=1)``, in fewer steps)."""
+    s = values.shape[1]
+    middle = np.partition(values, [(s - 1) // 2, s // 2], axis=1)
+    return 0.5 * (middle[:, (s - 1) // 2] + middle[:, s // 2])
+
+
 def robust_widths(distance) -> np.ndarray:
     """(s, 2) boundary distances with gaps filled along the skeleton, a running median of ``_MEDIAN``, and
     at most ``_WIDEST`` times each side's median.
@@ -110,23 +118,27 @@ def robust_widths(distance) -> np.ndarray:
     found nothing does not dent the silhouette, and one that ran along a line does not stretch it; at the
     ends the median is over the nearest samples.
     """
-    distance = np.array(distance, dtype=np.float64)
-    index = np.arange(len(distance))
-    for side in (0, 1):
-        found = np.isfinite(distance[:, side])
+    sides = np.array(distance, dtype=np.float64).T.copy()  # (2, s): numpy is slow over a last axis of 2
+    s = sides.shape[1]
+    index = np.arange(s)
+    for side in sides:
+        found = np.isfinite(side)
         if found.any() and not found.all():
-            distance[~found, side] = np.interp(index[~found], index[found], distance[found, side])
-    if len(distance) >= _MEDIAN:
-        windows = np.partition(
-            np.lib.stride_tricks.sliding_window_view(distance, _MEDIAN, axis=0), _MEDIAN // 2, axis=-1
-        )[..., _MEDIAN // 2]
+            side[~found] = np.interp(index[~found], index[found], side[found])
+    if s >= _MEDIAN:
         half = _MEDIAN // 2
-        distance = np.concatenate(
-            (np.repeat(windows[:1], half, axis=0), windows, np.repeat(windows[-1:], half, axis=0))
+        # (2, s - 2 half, _MEDIAN) windows (as_strided: sliding_window_view costs several times as much)
+        along, step = sides.strides
+        windows = np.lib.stride_tricks.as_strided(
+            sides, (2, s - 2 * half, _MEDIAN), (along, step, step), writeable=False
+        )
+        middle = np.partition(windows, half, axis=-1)[..., half]
+        sides = np.concatenate(
+            (np.repeat(middle[:, :1], half, axis=1), middle, np.repeat(middle[:, -1:], half, axis=1)), axis=1
         )
     # a ray that ran along a line (an arm leaving the torso parallel to the rays) measured no width: a
     # silhouette hides at most ``_WIDEST`` times its typical width
-    return np.minimum(distance, _WIDEST * np.median(distance, axis=0))
+    return np.minimum(sides, _WIDEST * medians(sides)[:, None]).T
 
 
 _CACHE: dict[bytes, Silhouettes] = {}

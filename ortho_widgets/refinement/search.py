@@ -41,7 +41,7 @@ from ..base_mesh.boundaries import (
 from .additions import apply_additions
 from .contacts import DEPTH_DECIMALS, ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
 from .marks import part_edges
-from .occlusion import Silhouettes, covered, hidden_hits, part_silhouette, polyline_distance, twins
+from .occlusion import Silhouettes, covered, hidden_hits, medians, part_silhouette, polyline_distance, twins
 from .regions import RegionMap, region_map
 from .settings import RefinementSettings
 
@@ -58,13 +58,6 @@ _END_ON = 0.9
 _EDGE, _MARK, _OCCLUDED, _INTERPOLATED = (
     int(code) for code in (Source.EDGE, Source.MARK, Source.OCCLUDED, Source.INTERPOLATED)
 )
-
-
-def _median(values) -> np.ndarray:
-    """(c,) the median of each row of (c, s) ``values`` (as ``np.median(values, axis=1)``, in fewer steps)."""
-    s = values.shape[1]
-    middle = np.partition(values, [(s - 1) // 2, s // 2], axis=1)
-    return 0.5 * (middle[:, (s - 1) // 2] + middle[:, s // 2])
 
 
 def _rows(values: np.ndarray, index) -> np.ndarray:
@@ -344,7 +337,7 @@ def refine_view(
     depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s).round(DEPTH_DECIMALS)
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
-    end_on = _median(np.abs(tangents @ toward)) > _END_ON
+    end_on = medians(np.abs(tangents @ toward)) > _END_ON
     depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
     additions = [[a.points for a in _in_view(getattr(part, "additions", None), view)] for part in parts]
