@@ -68,16 +68,20 @@ class Silhouettes:
         solid = np.abs(area) > 1e-6  # an end seen edge-on covers nothing
         corners, following = corners[solid], following[solid]
         edge = following - corners
-        normals = np.stack((-edge[..., 1], edge[..., 0]), axis=-1) * np.sign(area[solid])[:, None, None]
+        sign = np.sign(area[solid])[:, None]
+        normal_x, normal_y = -edge[..., 1] * sign, edge[..., 0] * sign
         # their lengths as np.linalg.norm computes them, in fewer steps
-        normals /= np.maximum(np.sqrt(normals[..., :1] ** 2 + normals[..., 1:] ** 2), 1e-12)
-        offsets = np.einsum("mkj,mkj->mk", normals, corners)
+        length = np.maximum(np.sqrt(normal_x**2 + normal_y**2), 1e-12)
+        normal_x /= length
+        normal_y /= length
+        offsets = normal_x * corners[..., 0] + normal_y * corners[..., 1]
+        box = np.ascontiguousarray(corners.transpose(2, 1, 0))  # (2, 4, m)
         return cls(
-            np.ascontiguousarray(normals[..., 0].T),
-            np.ascontiguousarray(normals[..., 1].T),
+            np.ascontiguousarray(normal_x.T),
+            np.ascontiguousarray(normal_y.T),
             np.ascontiguousarray(offsets.T),
-            np.ascontiguousarray(corners.min(axis=1).T),
-            np.ascontiguousarray(corners.max(axis=1).T),
+            box.min(axis=1),
+            box.max(axis=1),
             np.asarray(part)[solid],
             np.asarray(depth, dtype=np.float64)[solid],
         )
