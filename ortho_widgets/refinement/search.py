@@ -374,7 +374,8 @@ def refine_view(
     )
     # an end section seen obliquely: its depth half-width times how much the tangent points at the camera
     tilt = np.abs(tangents[:, [0, -1]] @ toward)
-    known_widths = np.where(np.isnan(other_widths), 0.0, other_widths)  # (np.nan_to_num: slower; never inf)
+    # an unknown (NaN) width as 0: np.nan_to_num in fewer steps (a width, a median of hits, is never infinite)
+    known_widths = np.where(np.isnan(other_widths), 0.0, other_widths)
     end_height = 0.5 * known_widths[:, None] * tilt * camera.pixels_per_unit
     silhouettes: dict[int, Silhouettes] = {}
 
