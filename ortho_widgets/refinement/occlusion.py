@@ -37,17 +37,22 @@ _WIDEST = 2.0
 class Silhouettes:
     """The parts' silhouettes in one view, as convex quadrilaterals between consecutive skeleton samples.
 
+    The quadrilaterals run along the last axis of every attribute: numpy is slow over a short trailing
+    axis (the four edges, the two coordinates).
+
     Attributes
     ----------
-    normals : (m, 4, 2) float, the unit inward normals of each quadrilateral's four edges (pixels)
-    offsets : (m, 4) float, ``normals . corner`` of each edge's first corner: a point p is inside by
-        ``normals . p - offsets`` pixels from that edge (negative outside)
-    lo, hi : (m, 2) float, each quadrilateral's bounding box
+    normal_x, normal_y : (4, m) float, the x and y components of the unit inward normals of each
+        quadrilateral's four edges (pixels)
+    offsets : (4, m) float, ``normal . corner`` of each edge's first corner: a point p is inside by
+        ``normal . p - offsets`` pixels from that edge (negative outside)
+    lo, hi : (2, m) float, each quadrilateral's bounding box (x, y)
     part : (m,) int, the part each quadrilateral belongs to
     depth : (m,) float, the depth of that part's skeleton there (world units, larger is nearer)
     """
 
-    normals: np.ndarray
+    normal_x: np.ndarray
+    normal_y: np.ndarray
     offsets: np.ndarray
     lo: np.ndarray
     hi: np.ndarray
@@ -58,19 +63,25 @@ class Silhouettes:
     def from_corners(cls, corners, part, depth) -> Silhouettes:
         """From (m, 4, 2) corners in order around each quadrilateral; flat ones (no area) are dropped."""
         corners = np.asarray(corners, dtype=np.float64)
-        following = np.roll(corners, -1, axis=1)
+        following = np.concatenate((corners[:, 1:], corners[:, :1]), axis=1)  # (np.roll: slower)
         area = 0.5 * np.sum(corners[..., 0] * following[..., 1] - following[..., 0] * corners[..., 1], axis=1)
         solid = np.abs(area) > 1e-6  # an end seen edge-on covers nothing
         corners, following = corners[solid], following[solid]
         edge = following - corners
-        normals = np.stack((-edge[..., 1], edge[..., 0]), axis=-1) * np.sign(area[solid])[:, None, None]
-        normals /= np.maximum(np.linalg.norm(normals, axis=-1, keepdims=True), 1e-12)
-        offsets = np.einsum("mkj,mkj->mk", normals, corners)
+        sign = np.sign(area[solid])[:, None]
+        normal_x, normal_y = -edge[..., 1] * sign, edge[..., 0] * sign
+        # their lengths as np.linalg.norm computes them, in fewer steps
+        length = np.maximum(np.sqrt(normal_x**2 + normal_y**2), 1e-12)
+        normal_x /= length
+        normal_y /= length
+        offsets = normal_x * corners[..., 0] + normal_y * corners[..., 1]
+        box = np.ascontiguousarray(corners.transpose(2, 1, 0))  # (2, 4, m)
         return cls(
-            normals,
-            offsets,
-            corners.min(axis=1),
-            corners.max(axis=1),
+            np.ascontiguousarray(normal_x.T),
+            np.ascontiguousarray(normal_y.T),
+            np.ascontiguousarray(offsets.T),
+            box.min(axis=1),
+            box.max(axis=1),
             np.asarray(part)[solid],
             np.asarray(depth, dtype=np.float64)[solid],
         )
@@ -80,19 +91,27 @@ class Silhouettes:
         pieces = list(pieces)
         if not pieces:
             return cls(
-                np.zeros((0, 4, 2)),
-                np.zeros((0, 4)),
-                np.zeros((0, 2)),
-                np.zeros((0, 2)),
+                np.zeros((4, 0)),
+                np.zeros((4, 0)),
+                np.zeros((4, 0)),
+                np.zeros((2, 0)),
+                np.zeros((2, 0)),
                 np.zeros(0, np.intp),
                 np.zeros(0),
             )
         if len(pieces) == 1:
             return pieces[0]
-        return cls(*(np.concatenate([getattr(p, f) for p in pieces]) for f in cls.__dataclass_fields__))
+        return cls(*(np.concatenate([getattr(p, f) for p in pieces], axis=-1) for f in cls.__dataclass_fields__))
 
     def __len__(self) -> int:
         return len(self.part)
+
+
+def medians(values) -> np.ndarray:
+    """(c,) the median of each row of (c, s) ``values`` (as ``np.median(values, axis=1)``, in fewer steps)."""
+    s = values.shape[1]
+    middle = np.partition(values, [(s - 1) // 2, s // 2], axis=1)
+    return 0.5 * (middle[:, (s - 1) // 2] + middle[:, s // 2])
 
 
 def robust_widths(distance) -> np.ndarray:
@@ -103,23 +122,27 @@ def robust_widths(distance) -> np.ndarray:
     found nothing does not dent the silhouette, and one that ran along a line does not stretch it; at the
     ends the median is over the nearest samples.
     """
-    distance = np.array(distance, dtype=np.float64)
-    index = np.arange(len(distance))
-    for side in (0, 1):
-        found = np.isfinite(distance[:, side])
+    sides = np.array(distance, dtype=np.float64).T.copy()  # (2, s): numpy is slow over a last axis of 2
+    s = sides.shape[1]
+    index = np.arange(s)
+    for side in sides:
+        found = np.isfinite(side)
         if found.any() and not found.all():
-            distance[~found, side] = np.interp(index[~found], index[found], distance[found, side])
-    if len(distance) >= _MEDIAN:
-        windows = np.partition(
-            np.lib.stride_tricks.sliding_window_view(distance, _MEDIAN, axis=0), _MEDIAN // 2, axis=-1
-        )[..., _MEDIAN // 2]
+            side[~found] = np.interp(index[~found], index[found], side[found])
+    if s >= _MEDIAN:
         half = _MEDIAN // 2
-        distance = np.concatenate(
-            (np.repeat(windows[:1], half, axis=0), windows, np.repeat(windows[-1:], half, axis=0))
+        # (2, s - 2 half, _MEDIAN) windows (as_strided: sliding_window_view costs several times as much)
+        along, step = sides.strides
+        windows = np.lib.stride_tricks.as_strided(
+            sides, (2, s - 2 * half, _MEDIAN), (along, step, step), writeable=False
+        )
+        middle = np.partition(windows, half, axis=-1)[..., half]
+        sides = np.concatenate(
+            (np.repeat(middle[:, :1], half, axis=1), middle, np.repeat(middle[:, -1:], half, axis=1)), axis=1
         )
     # a ray that ran along a line (an arm leaving the torso parallel to the rays) measured no width: a
     # silhouette hides at most ``_WIDEST`` times its typical width
-    return np.minimum(distance, _WIDEST * np.median(distance, axis=0))
+    return np.minimum(sides, _WIDEST * medians(sides)[:, None]).T
 
 
 _CACHE: dict[bytes, Silhouettes] = {}
@@ -178,7 +201,7 @@ def hidden_hits(hits, depth, silhouettes: Silhouettes, *, tolerance: float, marg
 
     Parameters
     ----------
-    hits : (r, 2) float, pixels where rays stopped
+    hits : (r, 2) float, pixels where rays stopped (or a pair (x, y) of (r,) arrays)
     depth : (r,) float, the depth of the skeleton samples the rays start from
     silhouettes : of the parts that may hide the rays' part (not the part itself, nor its twins)
     tolerance : pixels: a hit this close outside a silhouette is on its outline
@@ -192,40 +215,69 @@ def hidden_hits(hits, depth, silhouettes: Silhouettes, *, tolerance: float, marg
 
 
 def covered(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=None) -> np.ndarray:
-    """(r,) bool: the (r, 2) hits on or inside (within ``tolerance`` pixels) any of the silhouettes whose
+    """(r,) bool: the (r, 2) hits (or (x, y)) on or inside (within ``tolerance`` pixels) any of the silhouettes whose
     depth there exceeds ``nearer_than`` (r,) (any silhouette when None)."""
     inside, nearer = coverage(hits, silhouettes, tolerance=tolerance, nearer_than=nearer_than)
     return inside if nearer_than is None else nearer
 
 
 def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=None):
-    """((r,) bool, (r,) bool): the (r, 2) hits on or inside any silhouette, and those where one is nearer
-    than ``nearer_than`` (r,) (all False when None).
+    """((r,) bool, (r,) bool): the (r, 2) hits (or a pair (x, y) of (r,) arrays) on or inside any
+    silhouette, and those where one is nearer than ``nearer_than`` (r,) (all False when None).
 
     On or inside a quadrilateral: within ``tolerance`` of the inner side of each of its edges, and within
     ``tolerance`` of its bounding box (without the box a thin quadrilateral's widened corners would reach
     far beyond it). Each hit's answer depends on that hit alone, whatever else is asked with it.
     """
-    hits = np.asarray(hits, dtype=np.float64)
-    inside = np.zeros(len(hits), bool)
+    if isinstance(hits, tuple):
+        x, y = hits
+    else:
+        hits = np.asarray(hits, dtype=np.float64)
+        x, y = hits[:, 0], hits[:, 1]
+    inside = np.zeros(len(x), bool)
     nearer = inside.copy()
-    if not len(hits) or not len(silhouettes):
+    if not len(x) or not len(silhouettes):
         return inside, nearer
-    lo, hi = silhouettes.lo - tolerance, silhouettes.hi + tolerance
-    x, y = hits[:, :1], hits[:, 1:]
-    pair_hit, pair_quad = np.nonzero((x >= lo[:, 0]) & (x <= hi[:, 0]) & (y >= lo[:, 1]) & (y <= hi[:, 1]))
+    pair_hit, pair_quad = _box_pairs(x, y, silhouettes.lo - tolerance, silhouettes.hi + tolerance)
     if not pair_hit.size:
         return inside, nearer
-    # each pair's distances inside its quadrilateral's four edges, element by element (the same for a hit
-    # however many others are asked with it)
-    normals, at = silhouettes.normals[pair_quad], hits[pair_hit]
-    margins = at[:, :1] * normals[..., 0] + at[:, 1:] * normals[..., 1] - silhouettes.offsets[pair_quad]
-    within = margins.min(axis=1) >= -tolerance
+    # (4, k): each pair's distances inside its quadrilateral's four edges, element by element (the same
+    # for a hit however many others are asked with it); take, as numpy's fancy indexing of a 2-D array is
+    # several times slower
+    at_x, at_y = x[pair_hit], y[pair_hit]
+    margins = (
+        at_x * silhouettes.normal_x.take(pair_quad, axis=1)
+        + at_y * silhouettes.normal_y.take(pair_quad, axis=1)
+        - silhouettes.offsets.take(pair_quad, axis=1)
+    )
+    within = margins.min(axis=0) >= -tolerance
     inside[pair_hit[within]] = True
     if nearer_than is not None:
         nearer_pair = within & (silhouettes.depth[pair_quad] > np.asarray(nearer_than)[pair_hit])
         nearer[pair_hit[nearer_pair]] = True
     return inside, nearer
+
+
+def _box_pairs(x, y, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+    """The (hit, box) index pairs, each (k,) int in flat order, of the (r,) points ``x``, ``y`` inside the
+    m boxes ``lo`` to ``hi`` ((2, m) corners).
+
+    y is tested first on the whole (r, m) matrix and x on the pairs that pass: a part's quadrilaterals
+    are mostly short in y (limbs and trunks run down the drawing), so few pass. Where more than a quarter
+    do (a part lying across), x is tested on the whole matrix as well.
+    """
+    column = y[:, None]
+    near = (column >= lo[1]) & (column <= hi[1])
+    # (flat indices: nonzero of a 2-D mask costs several times as much)
+    pair = near.ravel().nonzero()[0]
+    if 4 * len(pair) > near.size:
+        column = x[:, None]
+        near &= (column >= lo[0]) & (column <= hi[0])
+        return np.divmod(near.ravel().nonzero()[0], lo.shape[1])
+    pair_hit, pair_quad = np.divmod(pair, lo.shape[1])
+    at = x[pair_hit]
+    keep = (at >= lo[0][pair_quad]) & (at <= hi[0][pair_quad])
+    return pair_hit[keep], pair_quad[keep]
 
 
 def twins(origins, widths, *, distance_px: float, width_ratio: float, among=None) -> np.ndarray:
@@ -254,7 +306,10 @@ def twins(origins, widths, *, distance_px: float, width_ratio: float, among=None
         tested = among[p] | among[q]
         p, q = p[tested], q[tested]
     w = np.asarray(widths, dtype=np.float64)
-    found = twin_pairs(origins[p], w[p], origins[q], w[q], distance_px=distance_px, width_ratio=width_ratio)
+    # (take: numpy's fancy indexing copies rows several times slower)
+    found = twin_pairs(
+        origins.take(p, axis=0), w[p], origins.take(q, axis=0), w[q], distance_px=distance_px, width_ratio=width_ratio
+    )
     twin[p[found], q[found]] = True
     return twin | twin.T
 
@@ -264,14 +319,14 @@ def twin_pairs(origins_a, widths_a, origins_b, widths_b, *, distance_px: float, 
     ratio = np.maximum(widths_a, widths_b) / np.maximum(np.minimum(widths_a, widths_b), 1e-12)
     limit = distance_px * distance_px
     # cheap test first: the two skeletons' ends coincide (in either order)
-    ends_a, ends_b = origins_a[:, [0, -1]], origins_b[:, [0, -1]]
+    ends_a, ends_b = origins_a.take([0, -1], axis=1), origins_b.take([0, -1], axis=1)
     ends = np.minimum(_squared(ends_a - ends_b).max(axis=-1), _squared(ends_a - ends_b[:, ::-1]).max(axis=-1))
     twin = (ends <= limit) & (ratio <= width_ratio)
     # a sample's distance to the other polyline is at most its distance to the other's sample of the same
     # index (or, for skeletons drawn the other way round, of the mirrored index): skeletons that run
     # together sample by sample (a symmetric pair seen from the side) are twins without the polyline test
-    tested = np.flatnonzero(twin)
-    a, b = origins_a[tested], origins_b[tested]
+    tested = twin.nonzero()[0]
+    a, b = origins_a.take(tested, axis=0), origins_b.take(tested, axis=0)
     close = np.minimum(_squared(a - b).max(axis=-1), _squared(a - b[:, ::-1]).max(axis=-1)) <= limit
     for k in tested[~close]:
         a, b = origins_a[k], origins_b[k]

@@ -76,35 +76,35 @@ class RegionMap:
             chain.append(np.where(previous >= 0, predecessors[np.maximum(previous, 0)], -1))
         return cls(ink, paper, int(n_paper), root, np.stack(chain[:-1] or chain, axis=1))
 
-    def _pixels(self, points) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Padded (row, col) of (..., 2) pixel points (or of a pair (x, y) of (...) arrays) and whether
-        each lies in the image."""
+    def _pixels(self, points) -> np.ndarray:
+        """Flat indices into the (raveled) padded label images of (..., 2) pixel points (or of a pair (x, y) of (...)
+        arrays).
+
+        A point off the image or NaN is clamped into the padding strip (``fmax`` ignores NaN), whose
+        labels are the answers there: ink 0, paper ``root``.
+        """
         if isinstance(points, tuple):
             x, y = points
         else:
             points = np.asarray(points, dtype=np.float64)
             x, y = points[..., 0], points[..., 1]
-        finite = np.isfinite(x) & np.isfinite(y)
-        col = np.floor(np.where(finite, x, -1.0)).astype(np.intp) + 1
-        row = np.floor(np.where(finite, y, -1.0)).astype(np.intp) + 1
         h, w = self.ink.shape
-        inside = (row >= 1) & (row < h - 1) & (col >= 1) & (col < w - 1) & finite
-        return np.where(inside, row, 0), np.where(inside, col, 0), inside
+        col = np.floor(np.fmin(np.fmax(x, -1.0), w - 2.0)).astype(np.intp)
+        row = np.floor(np.fmin(np.fmax(y, -1.0), h - 2.0)).astype(np.intp)
+        return row * w + col + (w + 1)
 
     def ink_at(self, points) -> np.ndarray:
         """(...) ink labels under (..., 2) pixel points (or (x, y)); 0 on paper, off the image or at NaN points."""
-        row, col, inside = self._pixels(points)
-        return np.where(inside, self.ink[row, col], 0)
+        return self.ink.ravel()[self._pixels(points)]
 
     def paper_at(self, points) -> np.ndarray:
         """(...) paper labels under (..., 2) pixel points; the outside off the image, 0 on ink."""
-        row, col, inside = self._pixels(points)
-        return np.where(inside, self.paper[row, col], self.root)
+        return self.paper.ravel()[self._pixels(points)]
 
     def labels_at(self, points) -> tuple[np.ndarray, np.ndarray]:
         """(...) ink and paper labels under (..., 2) pixel points: :meth:`ink_at` and :meth:`paper_at`."""
-        row, col, inside = self._pixels(points)
-        return np.where(inside, self.ink[row, col], 0), np.where(inside, self.paper[row, col], self.root)
+        index = self._pixels(points)
+        return self.ink.ravel()[index], self.paper.ravel()[index]
 
     def part_regions(self, origins, *, share: float, min_seeds: int) -> np.ndarray:
         """Which paper components make up each part's region.
@@ -132,7 +132,8 @@ class RegionMap:
 
     def outside_share(self, origins) -> np.ndarray:
         """(c,) float: the share of each part's (c, s, 2) skeleton samples lying on the outside paper."""
-        return (self.paper_at(origins) == self.root).mean(axis=-1)
+        on_outside = self.paper_at(origins) == self.root
+        return np.count_nonzero(on_outside, axis=-1) / on_outside.shape[-1]  # as mean(), in fewer steps
 
     def enclosed(self, region: np.ndarray) -> np.ndarray:
         """(c, n_ink) bool: the ink components inside each part's (c, n_paper) region (see the module)."""

@@ -41,7 +41,7 @@ from ..base_mesh.boundaries import (
 from .additions import apply_additions
 from .contacts import DEPTH_DECIMALS, ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
 from .marks import part_edges
-from .occlusion import Silhouettes, covered, hidden_hits, part_silhouette, polyline_distance, twins
+from .occlusion import Silhouettes, covered, hidden_hits, medians, part_silhouette, polyline_distance, twins
 from .regions import RegionMap, region_map
 from .settings import RefinementSettings
 
@@ -50,17 +50,20 @@ from .settings import RefinementSettings
 _PAST_INK = 3.0
 #: (px) spacing of the reads along a ray past a dip
 _STEP = 0.5
-#: (px) ink labels are also read this far before and after a hit (a line centre between two pixels)
-_PROBE = 0.75
+#: (px) ink labels are read at a hit, and this far before and after it (a line centre between two pixels)
+_PROBES = np.array([0.0, -0.75, 0.75])
 #: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
 _END_ON = 0.9
+# Source codes as plain ints: an IntEnum member in a numpy expression costs several times as much
+_EDGE, _MARK, _OCCLUDED, _INTERPOLATED = (
+    int(code) for code in (Source.EDGE, Source.MARK, Source.OCCLUDED, Source.INTERPOLATED)
+)
 
 
-def _median(values) -> np.ndarray:
-    """(c,) the median of each row of (c, s) ``values`` (as ``np.median(values, axis=1)``, in fewer steps)."""
-    s = values.shape[1]
-    middle = np.partition(values, [(s - 1) // 2, s // 2], axis=1)
-    return 0.5 * (middle[:, (s - 1) // 2] + middle[:, s // 2])
+def _rows(values: np.ndarray, index) -> np.ndarray:
+    """``values[index]`` for an index array or list along the first axis of an array of two or more
+    dimensions, by ``take``: numpy's fancy indexing copies such rows several times slower."""
+    return values.take(index, axis=0)
 
 
 def _in_view(items, view: str) -> list:
@@ -68,15 +71,12 @@ def _in_view(items, view: str) -> list:
 
 
 def _ink_labels(regions: RegionMap, hits, directions) -> np.ndarray:
-    """(r,) ink labels at (r, 2) hit points; a point between two pixels of its line probes along its ray."""
-    labels = regions.ink_at(hits)
-    missing = np.flatnonzero(labels == 0)
-    if missing.size:
-        labels[missing] = np.maximum(
-            regions.ink_at(hits[missing] - _PROBE * directions[missing]),
-            regions.ink_at(hits[missing] + _PROBE * directions[missing]),
-        )
-    return labels
+    """(...) ink labels at hit points, given as (x, y) pairs of (...) arrays like their ray ``directions``;
+    a point between two pixels of its line probes along its ray."""
+    (x, y), (dx, dy) = hits, directions
+    # the hit and its two probes read at once (fewer steps than reading the probes where needed)
+    labels, before, after = regions.ink_at((x + np.multiply.outer(_PROBES, dx), y + np.multiply.outer(_PROBES, dy)))
+    return np.where(labels == 0, np.maximum(before, after), labels)
 
 
 def stray_lines(maps, origins, distance, directions, settings: RefinementSettings, *, among=None):
@@ -102,17 +102,16 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
     for p, regions in enumerate(maps):
         if among is None or among[p]:
             groups.setdefault(id(regions), []).append(p)
-    sign = np.array([1.0, -1.0])[None, None, :, None]
+    sign = np.array([1.0, -1.0])
     for members in groups.values():
         regions = maps[members[0]]
-        region = regions.part_regions(
-            origins[members], share=settings.region_share, min_seeds=settings.region_min_seeds
-        )
+        o, d, along = (_rows(a, members) for a in (origins, directions, distance))
+        region = regions.part_regions(o, share=settings.region_share, min_seeds=settings.region_min_seeds)
         enclosed = regions.enclosed(region)
         # a line the part's rays meet on both sides of one sample surrounds the skeleton: an outline
-        d = directions[members][:, :, None, :] * sign
-        hits = origins[members][:, :, None, :] + distance[members][..., None] * d
-        found = _ink_labels(regions, hits.reshape(-1, 2), d.reshape(-1, 2)).reshape(len(members), s, 2)
+        # ((k, s, 2) arrays per coordinate: numpy loops slowly over a trailing axis of length 2)
+        dx, dy = d[..., :1] * sign, d[..., 1:] * sign
+        found = _ink_labels(regions, (o[..., :1] + along * dx, o[..., 1:] + along * dy), (dx, dy))
         both = (found[..., 0] == found[..., 1]) & (found[..., 0] > 0)
         rows, samples = np.nonzero(both)
         enclosed[rows, found[rows, samples, 0]] = False
@@ -147,9 +146,11 @@ def closed_profile(distance, window: int) -> np.ndarray:
     comes out lower than the hits. NaN where the window held no hit.
     """
     distance = np.asarray(distance, dtype=np.float64)
-    up = ndimage.maximum_filter1d(np.where(np.isnan(distance), -np.inf, distance), window, axis=-2, mode="nearest")
-    closed = ndimage.minimum_filter1d(np.where(np.isneginf(up), np.inf, up), window, axis=-2, mode="nearest")
-    closed[np.isinf(closed)] = np.nan
+    # (fmax drops NaN; comparisons with the infinities rather than np.isneginf and np.isinf: fewer steps)
+    up = ndimage.maximum_filter1d(np.fmax(distance, -np.inf), window, axis=-2, mode="nearest")
+    up[up == -np.inf] = np.inf
+    closed = ndimage.minimum_filter1d(up, window, axis=-2, mode="nearest")
+    closed[closed == np.inf] = np.nan
     return closed
 
 
@@ -186,7 +187,7 @@ def pass_dips(
         its hit. The ray is read every half pixel, in one pass for all dips.
     """
     distance = distance.copy()
-    ray = np.flatnonzero(short)
+    ray = short.nonzero()[0]
     if marked is not None and ray.size:
         on_mark, inside = pixel_values(marked, origins[ray] + distance[ray, None] * directions[ray])
         ray = ray[~(on_mark & inside)]
@@ -196,7 +197,7 @@ def pass_dips(
     limit = (1.0 + settings.dip_tolerance) * target + _PAST_INK
     # read from the dip's own line (the first run of ink) to the limit
     along = distance[ray, None] + np.arange(0.0, float((limit - distance[ray]).max()) + _STEP, _STEP)[None, :]
-    ink, paper = regions.labels_at(ray_points(origins[ray], directions[ray], along))
+    ink, paper = regions.labels_at(ray_points(_rows(origins, ray), _rows(directions, ray), along))
     ink = (ink > 0) & (along <= limit[:, None])
     outside = np.logical_or.accumulate(paper == regions.root, axis=1)
     begins, ends = ink.copy(), ink.copy()
@@ -223,7 +224,7 @@ def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: 
     s = distance.shape[1]
     short, profile = dips(distance, settings)
     groups: dict[int, list[int]] = {}
-    for p in np.flatnonzero(short.any(axis=(1, 2))):
+    for p in short.any(axis=(1, 2)).nonzero()[0]:
         groups.setdefault(id(fields[p]), []).append(p)
     for members in groups.values():
         first = members[0]
@@ -232,11 +233,11 @@ def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: 
             fields[first],
             maps[first],
             marked,
-            origins[members].reshape(-1, 2),
-            directions[members].reshape(-1, 2),
-            distance[members].reshape(-1),
-            short[members].reshape(-1),
-            profile[members].reshape(-1),
+            _rows(origins, members).reshape(-1, 2),
+            _rows(directions, members).reshape(-1, 2),
+            _rows(distance, members).reshape(-1),
+            _rows(short, members).reshape(-1),
+            _rows(profile, members).reshape(-1),
             settings,
         ).reshape(len(members), s, 2)
 
@@ -244,10 +245,7 @@ def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: 
 def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
     """(c, 2 s, 2) origins and unit directions of every part's rays, +m and -m interleaved."""
     c, s = vb.origins.shape[:2]
-    sign = np.array([1.0, -1.0])
-    origins = np.repeat(vb.origins[:, :, None, :], 2, axis=2).reshape(c, 2 * s, 2)
-    directions = (vb.directions[:, :, None, :] * sign[None, None, :, None]).reshape(c, 2 * s, 2)
-    return origins, directions
+    return np.repeat(vb.origins, 2, axis=1), np.stack((vb.directions, -vb.directions), axis=2).reshape(c, 2 * s, 2)
 
 
 def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, settings, *, frozen=None) -> list:
@@ -261,7 +259,7 @@ def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, s
     c, s = boundaries.origins.shape[:2]
     frozen = np.zeros(c, bool) if frozen is None else frozen
     edges = [None] * c
-    own = np.flatnonzero(~frozen)
+    own = (~frozen).nonzero()[0]
     if not own.size:
         return edges
     rays_o, rays_d = _rays(boundaries)
@@ -272,13 +270,13 @@ def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, s
             edges[p] = part_edges(field, marks)
             boundaries.distance[p] = march_to_edges(edges[p].field, rays_o[p], rays_d[p], diagonal).reshape(s, 2)
     fields = [field if edges[p] is None else edges[p].field for p in own]
-    distance = boundaries.distance[own]
+    distance = _rows(boundaries.distance, own)
     pass_all_dips(
         fields,
         [region_map(f.mask) for f in fields],
         [edges[p] for p in own],
-        rays_o[own],
-        rays_d[own],
+        _rows(rays_o, own),
+        _rows(rays_d, own),
         distance,
         settings,
     )
@@ -336,10 +334,10 @@ def refine_view(
     rays_o, rays_d = _rays(vb)
     toward = camera.toward
     # rounded, so that parts moved by whole pixels (one depth margin apart) compare alike in any batch
-    depth = np.round(camera.depth(positions.reshape(-1, 3)).reshape(c, s), DEPTH_DECIMALS)
+    depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s).round(DEPTH_DECIMALS)
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
-    end_on = _median(np.abs(tangents @ toward)) > _END_ON
+    end_on = medians(np.abs(tangents @ toward)) > _END_ON
     depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
     additions = [[a.points for a in _in_view(getattr(part, "additions", None), view)] for part in parts]
@@ -351,9 +349,9 @@ def refine_view(
 
     warnings = []
     outside = np.zeros(c)
-    for p in np.flatnonzero(~frozen):  # a part with marks: its own map
+    for p in (~frozen).nonzero()[0]:  # a part with marks: its own map
         outside[p] = maps[p].outside_share(vb.origins[p : p + 1])[0]
-    for p in np.flatnonzero((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))):
+    for p in ((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))).nonzero()[0]:
         warnings.append(
             f"part {parts[p].name!r}: in the {view} view its skeleton lies mostly outside any closed outline, "
             "so lines inside it are not told apart from its outline (close the outline with an edge mark)"
@@ -368,14 +366,17 @@ def refine_view(
         among=~frozen,  # a frozen part's row is never read
     )
     points = vb.points()
-    extent = np.concatenate((points.reshape(c, -1, 2), vb.origins), axis=1)
-    lo, hi = np.fmin.reduce(extent, axis=1), np.fmax.reduce(extent, axis=1)  # NaN (no hit) ignored
+    # (c, 2, 3 s): numpy reduces slowly over a middle axis followed by a short one
+    extent = np.concatenate((points.reshape(c, -1, 2), vb.origins), axis=1).transpose(0, 2, 1).copy()
+    lo, hi = np.fmin.reduce(extent, axis=2), np.fmax.reduce(extent, axis=2)  # NaN (no hit) ignored
     occluders = occluder_matrix(
         lo, hi, depth.min(axis=1), depth.max(axis=1), twin, tolerance=settings.outline_tolerance_px, margin=margin
     )
     # an end section seen obliquely: its depth half-width times how much the tangent points at the camera
     tilt = np.abs(tangents[:, [0, -1]] @ toward)
-    end_height = 0.5 * np.nan_to_num(other_widths)[:, None] * tilt * camera.pixels_per_unit
+    # an unknown (NaN) width as 0: np.nan_to_num in fewer steps (a width, a median of hits, is never infinite)
+    known_widths = np.where(np.isnan(other_widths), 0.0, other_widths)
+    end_height = 0.5 * known_widths[:, None] * tilt * camera.pixels_per_unit
     silhouettes: dict[int, Silhouettes] = {}
 
     def silhouette(q: int) -> Silhouettes:
@@ -387,8 +388,8 @@ def refine_view(
 
     # nearest part first; a part with nothing to pass and no strokes keeps its first hits
     probes = {
-        p: np.column_stack((points[p][found], np.broadcast_to(depth[p][:, None], found.shape)[found]))
-        for p in np.flatnonzero(~frozen)
+        p: np.column_stack((points[p][found], depth[p][found.nonzero()[0]]))
+        for p in (~frozen).nonzero()[0]
         for found in [np.isfinite(vb.distance[p])]
     }
     first_stray = [not frozen[p] and stray[p][labels[p]].any() for p in range(c)]
@@ -401,8 +402,8 @@ def refine_view(
             first_stray[p] or occluders[p].any() or edges[p] is not None or additions[p] or caps[p] or capped[p].any()
         ):
             continue  # its probes: its first hits
-        others = Silhouettes.concatenate(silhouette(q) for q in np.flatnonzero(occluders[p]))
-        doubles = Silhouettes.concatenate(silhouette(q) for q in np.flatnonzero(twin[p]))
+        others = Silhouettes.concatenate(silhouette(q) for q in occluders[p].nonzero()[0])
+        doubles = Silhouettes.concatenate(silhouette(q) for q in twin[p].nonzero()[0])
         estimate = 0.5 * other_widths[p] * camera.pixels_per_unit
         before = vb.distance[p].copy()
         distance, passed, span, probes[p] = _march_part(
@@ -442,19 +443,19 @@ def refine_view(
             on_cap = np.min([polyline_distance(hits, stroke) for stroke in caps[p]], axis=0)
             distance[on_cap <= settings.outline_tolerance_px] = np.nan
         distance[np.repeat(capped[p], 2)] = np.nan
-        source = np.where(np.isfinite(distance), Source.EDGE, np.where(passed, Source.OCCLUDED, Source.INTERPOLATED))
+        source = np.where(np.isfinite(distance), _EDGE, np.where(passed, _OCCLUDED, _INTERPOLATED))
         if edges[p] is not None:
             hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
             on_mark, inside = pixel_values(edges[p].marked, hits)
-            source[np.isfinite(distance) & on_mark & inside] = Source.MARK
+            source[np.isfinite(distance) & on_mark & inside] = _MARK
         vb.distance[p] = distance.reshape(s, 2)
         vb.source[p] = source.reshape(s, 2).astype(np.int8)
         if passed.any():
             # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
             covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=ROUND_OFF_PX, margin=margin)
             span[np.repeat(covered_origin, 2)] = np.nan
-            vb.hidden[p] = np.where((source == Source.OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
-        occluded = np.mean(source == Source.OCCLUDED)
+            vb.hidden[p] = np.where((source == _OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
+        occluded = np.count_nonzero(source == _OCCLUDED) / source.size
         if occluded > 0.5:
             warnings.append(
                 f"part {parts[p].name!r}: {occluded:.0%} of its {view} boundary is hidden behind nearer parts; "
@@ -475,7 +476,7 @@ def refine_view(
 
     # what others read of each part, and where it reads them (for incremental updates)
     vb.contacts = [None] * c
-    for p in np.flatnonzero(~frozen):
+    for p in (~frozen).nonzero()[0]:
         first = part_silhouette(p, vb.origins[p], vb.directions[p], vb.first[p], depth[p], end_height=end_height[p])
         vb.contacts[p] = Contacts(
             vb.origins[p],
@@ -535,20 +536,21 @@ def _march_part(
     pending = np.isfinite(distance)
     probes = [np.zeros((0, 3))]
     for crossing in range(settings.max_crossings + 1):
-        ray = np.flatnonzero(pending)
+        ray = pending.nonzero()[0]
         if not ray.size:
             break
-        hits = origins[ray] + distance[ray, None] * directions[ray]
-        probes.append(np.column_stack((hits, depth[ray])))
-        skip = stray[_ink_labels(regions, hits, directions[ray])]
+        hits = ray_points(_rows(origins, ray), _rows(directions, ray), distance[ray])  # (x, y)
+        probes.append(np.column_stack((*hits, depth[ray])))
+        skip = stray[_ink_labels(regions, hits, (directions[ray, 0], directions[ray, 1]))]
         hidden = np.zeros(len(ray), bool)
         if len(others):
             hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px, margin=margin)
             if len(doubles) and hidden.any():
-                hidden &= ~covered(hits, doubles, tolerance=settings.outline_tolerance_px)
+                at = hidden.nonzero()[0]  # each hit's answer is its own: only the hidden ones are asked
+                hidden[at] = ~covered((hits[0][at], hits[1][at]), doubles, tolerance=settings.outline_tolerance_px)
         skip |= hidden
         if marked is not None:
-            on_mark, inside = pixel_values(marked, hits)
+            on_mark, inside = pixel_values(marked, np.column_stack(hits))
             skip &= ~(on_mark & inside)
         go = ray[skip]
         pending[:] = False
@@ -565,8 +567,9 @@ def _march_part(
         if crossing == settings.max_crossings:
             distance[go] = np.nan
             break
-        start = line_exits(field, origins[go], directions[go], distance[go]) + _PAST_INK
+        go_origins, go_directions = _rows(origins, go), _rows(directions, go)
+        start = line_exits(field, go_origins, go_directions, distance[go]) + _PAST_INK
         limit = np.where(passed[go], reach[go], diagonal) if reach is not None else diagonal
-        distance[go] = march_to_edges(field, origins[go], directions[go], limit, start)
+        distance[go] = march_to_edges(field, go_origins, go_directions, limit, start)
         pending[go] = np.isfinite(distance[go])
     return distance, passed, span, np.concatenate(probes)
