@@ -26,11 +26,11 @@ import quality  # noqa: E402
 #: pipeline (``refine=True``) on the document with alignment strokes only and on the one with refinement strokes
 FLOORS = {
     ("human_man", "doc.json"): {"front": 0.95, "side": 0.94, "volume": 0.825, "chamfer": 0.0043},
-    ("human_man", "doc_refined.json"): {"front": 0.95, "side": 0.95, "volume": 0.825, "chamfer": 0.0044},
+    ("human_man", "doc_refined.json"): {"front": 0.953, "side": 0.95, "volume": 0.825, "chamfer": 0.0044},
     ("spot", "doc.json"): {"front": 0.925, "side": 0.93, "volume": 0.815, "chamfer": 0.0111},
     ("spot", "doc_refined.json"): {"front": 0.945, "side": 0.965, "volume": 0.855, "chamfer": 0.0091},
     ("platformer", "doc.json"): {"front": 0.945, "side": 0.97, "volume": 0.775, "chamfer": 0.0137},
-    ("platformer", "doc_refined.json"): {"front": 0.945, "side": 0.96, "volume": 0.775, "chamfer": 0.0138},
+    ("platformer", "doc_refined.json"): {"front": 0.945, "side": 0.97, "volume": 0.785, "chamfer": 0.0138},
     ("penguin", "doc_refined.json"): {"front": 0.958, "side": 0.97, "volume": 0.905, "chamfer": 0.0064},
 }
 
