@@ -98,14 +98,40 @@ class Reconstruction:
 
 
 def concatenate(meshes) -> trimesh.Trimesh:
-    """Stack meshes into one (vertices and faces only, no merging)."""
+    """Stack meshes into one (vertices and faces only, no merging).
+
+    The faces array is read-only: successive merges of meshes with the same faces share it (an edit
+    moves vertices; allocating the faces anew costs more than the rest of the merge).
+    """
     if not meshes:
         return trimesh.Trimesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), process=False)
     # plain arrays: numpy operations on trimesh's tracked arrays cost several times as much
     vertices = [np.asarray(m.vertices) for m in meshes]
     offsets = np.cumsum([0] + [len(v) for v in vertices[:-1]]).tolist()
-    faces = np.concatenate([np.asarray(m.faces) + offset for m, offset in zip(meshes, offsets, strict=True)])
-    return trimesh.Trimesh(np.concatenate(vertices), faces, process=False, validate=False)
+    return trimesh.Trimesh(np.concatenate(vertices), _merged_faces(meshes, offsets), process=False, validate=False)
+
+
+#: the last merge's (meshes, offsets, read-only merged faces)
+_MERGED: list = [None]
+
+
+def _merged_faces(meshes, offsets) -> np.ndarray:
+    """(f, 3) int the meshes' faces shifted by their vertex ``offsets``, one after the other: the last
+    merge's array when every mesh is the same object or has the same faces as there."""
+    last = _MERGED[0]
+    if (
+        last is not None
+        and last[1] == offsets
+        and all(
+            m is old or np.array_equal(np.asarray(m.faces), np.asarray(old.faces))
+            for m, old in zip(meshes, last[0], strict=True)
+        )
+    ):
+        return last[2]
+    merged = np.concatenate([np.asarray(m.faces) + offset for m, offset in zip(meshes, offsets, strict=True)])
+    merged.flags.writeable = False
+    _MERGED[0] = (list(meshes), offsets, merged)
+    return merged
 
 
 _FIELDS: dict[int, tuple[np.ndarray, EdgeField]] = {}
