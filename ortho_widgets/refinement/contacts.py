@@ -21,6 +21,7 @@ Pixel ``(x, y)``: x right, y down. Depths are world units toward the camera, lar
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -59,9 +60,15 @@ class Contacts:
     probes: np.ndarray
     probe_depth: np.ndarray
 
+    @cached_property
+    def silhouettes(self) -> tuple[Silhouettes, np.ndarray]:
+        """Its first and final silhouettes in one, and each quadrilateral's group ((m,) int: 0 first, 1 final)."""
+        group = np.repeat(np.arange(2, dtype=np.intp), [len(self.first), len(self.final)])
+        return Silhouettes.concatenate([self.first, self.final]), group
+
 
 def turn_order(depth, *, index=None) -> np.ndarray:
-    """(c,) sort keys of c parts' turns, nearest first: ``argsort`` of it is the refinement's order.
+    """(c,) the c parts' indices in the refinement's order, nearest first.
 
     ``depth`` (c, s) or (c,) mean depths; parts at one depth (copies drawn with the same front stroke,
     seen from the side) go in document order (``index``, (c,) int; default their order here), also when
@@ -70,11 +77,24 @@ def turn_order(depth, *, index=None) -> np.ndarray:
     depth = np.asarray(depth, dtype=np.float64)
     mean = depth.mean(axis=1) if depth.ndim == 2 else depth
     index = np.arange(len(mean)) if index is None else np.asarray(index)
-    return np.lexsort((index, -np.round(mean, DEPTH_DECIMALS)))
+    return np.lexsort((index, _turn_depth(mean)))
+
+
+def turns_before(mean, index, other_mean: float, other_index: float) -> np.ndarray:
+    """(n,) bool: whether each of n parts (mean depths and document positions, (n,) each) takes its turn
+    before another part (its mean depth and position), in :func:`turn_order`'s order."""
+    key, other = _turn_depth(mean), _turn_depth(np.float64(other_mean))
+    return (key < other) | ((key == other) & (np.asarray(index) < other_index))
+
+
+def _turn_depth(mean):
+    """The primary key of :func:`turn_order` (smaller goes first): minus the rounded mean depth."""
+    return -np.round(mean, DEPTH_DECIMALS)
 
 
 def occluder_matrix(lo, hi, depth_low, depth_high, twin, *, tolerance: float, margin: float) -> np.ndarray:
-    """(c, c) bool: ``[p, q]`` when part q may hide part p in a view.
+    """(c, c) bool: ``[p, q]`` when part q may hide part p in a view (:func:`may_hide`, twins and a part
+    itself excepted).
 
     Parameters
     ----------
@@ -83,12 +103,19 @@ def occluder_matrix(lo, hi, depth_low, depth_high, twin, *, tolerance: float, ma
     twin : (c, c) bool, twins never hide each other
     tolerance : pixels added to every box; margin : world units by which q must come nearer
     """
-    lo, hi = np.asarray(lo) - tolerance, np.asarray(hi) + tolerance
-    overlap = (lo[:, None] <= hi[None]).all(axis=-1) & (hi[:, None] >= lo[None]).all(axis=-1)
-    nearer = np.asarray(depth_high)[None, :] > np.asarray(depth_low)[:, None] + margin
-    occluders = nearer & overlap & ~twin
+    occluders = may_hide(lo, hi, depth_low, lo, hi, depth_high, tolerance=tolerance, margin=margin) & ~twin
     np.fill_diagonal(occluders, False)
     return occluders
+
+
+def may_hide(lo, hi, depth_low, lo_by, hi_by, depth_high_by, *, tolerance: float, margin: float) -> np.ndarray:
+    """(n, m) bool: ``[p, q]`` when part q of m others may hide part p of n: their pixel boxes (``lo``,
+    ``hi``, (n, 2) and (m, 2)), widened by ``tolerance``, overlap and q comes nearer than p by more than
+    ``margin`` somewhere (``depth_high_by`` (m,) against ``depth_low`` (n,))."""
+    lo, hi = np.asarray(lo) - tolerance, np.asarray(hi) + tolerance
+    lo_by, hi_by = np.asarray(lo_by) - tolerance, np.asarray(hi_by) + tolerance
+    overlap = (lo[:, None] <= hi_by[None]).all(axis=-1) & (hi[:, None] >= lo_by[None]).all(axis=-1)
+    return overlap & (np.asarray(depth_high_by)[None, :] > np.asarray(depth_low)[:, None] + margin)
 
 
 def readers(
@@ -186,18 +213,29 @@ def _answers(candidates, positions: tuple, state, settings: RefinementSettings, 
     if contacts is not None:
         occluder, twin, sees_first = _relations(batch, positions, state, settings, margin)
         involved = occluder | twin  # a candidate q may neither hide nor twin reads nothing of it
-        probe_near = batch.probe_depth + margin
-        origin_near = batch.depth + margin
-        for first, silhouette in ((True, contacts.first), (False, contacts.final)):
-            at = np.flatnonzero((involved & (sees_first == first))[probe_owner])
-            inside, nearer = coverage(
-                probes[at], silhouette, tolerance=settings.outline_tolerance_px, nearer_than=probe_near[at]
-            )
-            hidden[at], doubled[at] = nearer & occluder[probe_owner[at]], inside & twin[probe_owner[at]]
-            at = np.flatnonzero((occluder & (sees_first == first))[origin_owner])
-            origin_hidden[at] = coverage(origins[at], silhouette, tolerance=ROUND_OFF_PX, nearer_than=origin_near[at])[
-                1
-            ]
+        # a candidate whose turn comes first sees the part's first silhouette (group 0), the others its
+        # final one (group 1): both questions in one call
+        silhouettes, quad_group = contacts.silhouettes
+        group = (~sees_first).astype(np.intp)
+        at = np.flatnonzero(involved[probe_owner])
+        owner = probe_owner[at]
+        inside, nearer = coverage(
+            probes[at],
+            silhouettes,
+            tolerance=settings.outline_tolerance_px,
+            nearer_than=batch.probe_depth[at] + margin,
+            groups=(group[owner], quad_group),
+        )
+        hidden[at], doubled[at] = nearer & occluder[owner], inside & twin[owner]
+        at = np.flatnonzero(occluder[origin_owner])
+        owner = origin_owner[at]
+        origin_hidden[at] = coverage(
+            origins[at],
+            silhouettes,
+            tolerance=ROUND_OFF_PX,
+            nearer_than=batch.depth[at] + margin,
+            groups=(group[owner], quad_group),
+        )[1]
     answers = np.concatenate((hidden, doubled, origin_hidden))
     if len(_ANSWERS) >= 64:
         _ANSWERS.pop(next(iter(_ANSWERS)))
@@ -219,18 +257,16 @@ def _relations(batch: _Stacked, positions, state, settings: RefinementSettings, 
         width_ratio=settings.twin_width_ratio,
     )
     occluder = (
-        occluder_matrix(
-            np.vstack((batch.lo, contacts.lo)),
-            np.vstack((batch.hi, contacts.hi)),
-            np.append(batch.depth_low, contacts.depth.min()),
-            np.append(batch.depth_high, contacts.depth.max()),
-            np.zeros((n + 1, n + 1), bool),
+        ~twin
+        & may_hide(
+            batch.lo,
+            batch.hi,
+            batch.depth_low,
+            contacts.lo[None],
+            contacts.hi[None],
+            [contacts.depth.max()],
             tolerance=settings.outline_tolerance_px,
             margin=margin,
-        )[:n, n]
-        & ~twin
+        )[:, 0]
     )
-    order = turn_order(np.append(batch.depth_mean, contacts.depth.mean()), index=np.array([*positions, position]))
-    rank = np.empty(n + 1, np.intp)
-    rank[order] = np.arange(n + 1)
-    return occluder, twin, rank[:n] < rank[n]
+    return occluder, twin, turns_before(batch.depth_mean, positions, contacts.depth.mean(), position)

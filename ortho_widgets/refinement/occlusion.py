@@ -221,13 +221,15 @@ def covered(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=Non
     return inside if nearer_than is None else nearer
 
 
-def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=None):
+def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=None, groups=None):
     """((r,) bool, (r,) bool): the (r, 2) hits (or a pair (x, y) of (r,) arrays) on or inside any
     silhouette, and those where one is nearer than ``nearer_than`` (r,) (all False when None).
 
     On or inside a quadrilateral: within ``tolerance`` of the inner side of each of its edges, and within
     ``tolerance`` of its bounding box (without the box a thin quadrilateral's widened corners would reach
     far beyond it). Each hit's answer depends on that hit alone, whatever else is asked with it.
+    ``groups``: None, or ((r,) int, (m,) int) groups of the hits and of the quadrilaterals: a hit is then
+    tested against its group's quadrilaterals only (several questions in one call).
     """
     if isinstance(hits, tuple):
         x, y = hits
@@ -239,6 +241,9 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
     if not len(x) or not len(silhouettes):
         return inside, nearer
     pair_hit, pair_quad = _box_pairs(x, y, silhouettes.lo - tolerance, silhouettes.hi + tolerance)
+    if groups is not None:
+        same = groups[0][pair_hit] == groups[1][pair_quad]
+        pair_hit, pair_quad = pair_hit[same], pair_quad[same]
     if not pair_hit.size:
         return inside, nearer
     # (4, k): each pair's distances inside its quadrilateral's four edges, element by element (the same
