@@ -27,7 +27,7 @@ from ..document import Document, DocumentError, Part, ViewSpec
 from ..document._fields import per_view
 from ..geometry.cameras import VIEW_NAMES
 from ..reconstruct import Reconstruction, concatenate, edge_field, reconstruct
-from ..refinement.contacts import readers as read_changes
+from ..refinement.contacts import readers_in_views as read_changes
 from ..refinement.settings import SETTINGS
 from . import edits
 from .edits import STROKE_LISTS
@@ -653,20 +653,19 @@ class Model(HasTraits):
                 before = [n for n in base.part_names[: base.part_names.index(name)] if n in position]
                 position[name] = (position[before[-1]] if before else -1.0) + 0.5
         readers, present, cameras = np.zeros(len(candidates), bool), set(names), doc.cameras
-        for view in VIEW_NAMES:
-            margin = SETTINGS.depth_margin_px / cameras[view].pixels_per_unit
-            contacts = [geometry[name].contacts[view] for name in candidates]
-            for name, earlier in sources.items():
-                now = geometry[name].contacts[view] if name in present else None
-                was = None if earlier is None else earlier.contacts[view]
-                readers |= read_changes(
-                    contacts,
-                    [position[n] for n in candidates],
-                    (was, position[name]),
-                    (now, position[name]),
-                    SETTINGS,
-                    margin=margin,
-                )
+        margins = tuple(SETTINGS.depth_margin_px / cameras[view].pixels_per_unit for view in VIEW_NAMES)
+        contacts = [[geometry[name].contacts[view] for name in candidates] for view in VIEW_NAMES]
+        for name, earlier in sources.items():
+            now = tuple(geometry[name].contacts[view] for view in VIEW_NAMES) if name in present else None
+            was = None if earlier is None else tuple(earlier.contacts[view] for view in VIEW_NAMES)
+            readers |= read_changes(
+                contacts,
+                [position[n] for n in candidates],
+                (was, position[name]),
+                (now, position[name]),
+                SETTINGS,
+                margins=margins,
+            )
         return {name for name, flag in zip(candidates, readers, strict=True) if flag}
 
     def _reconstruct(self, doc, names, context) -> tuple[dict, dict, list, dict]:

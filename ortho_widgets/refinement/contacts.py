@@ -80,10 +80,11 @@ def turn_order(depth, *, index=None) -> np.ndarray:
     return np.lexsort((index, _turn_depth(mean)))
 
 
-def turns_before(mean, index, other_mean: float, other_index: float) -> np.ndarray:
+def turns_before(mean, index, other_mean, other_index: float) -> np.ndarray:
     """(n,) bool: whether each of n parts (mean depths and document positions, (n,) each) takes its turn
-    before another part (its mean depth and position), in :func:`turn_order`'s order."""
-    key, other = _turn_depth(mean), _turn_depth(np.float64(other_mean))
+    before another part (its mean depth, a float or one per part, and its position), in :func:`turn_order`'s
+    order."""
+    key, other = _turn_depth(mean), _turn_depth(np.asarray(other_mean, dtype=np.float64))
     return (key < other) | ((key == other) & (np.asarray(index) < other_index))
 
 
@@ -131,14 +132,36 @@ def readers(
     to ``after`` (each ``(contacts or None, its document position)``; None: the part did not exist).
 
     ``positions`` are the candidates' document positions (the tie-break of their turns); ``margin`` is
-    the refinement's depth margin in world units for this view.
+    the refinement's depth margin in world units for this view. One view of :func:`readers_in_views`.
     """
-    if not candidates:
+    (was, was_at), (now, now_at) = before, after
+    return readers_in_views(
+        [candidates],
+        positions,
+        (None if was is None else (was,), was_at),
+        (None if now is None else (now,), now_at),
+        settings,
+        margins=(margin,),
+    )
+
+
+def readers_in_views(candidates, positions, before, after, settings: RefinementSettings, *, margins) -> np.ndarray:
+    """(n,) bool: which of n parts read something else, in any of V views, of a part that changed.
+
+    ``candidates``: V lists of the n parts' :class:`Contacts`, one list per view (the parts in the same
+    order); ``positions``: their n document positions; ``before``, ``after``: ``(V contacts of the changed
+    part, or None if it did not exist; its document position)``; ``margins``: the V views' depth margins
+    (world units). The views are asked together, in one batch.
+    """
+    n = len(candidates[0]) if candidates else 0
+    if not n:
         return np.zeros(0, bool)
-    was, now = (_answers(candidates, tuple(positions), state, settings, margin) for state in (before, after))
-    batch = _stacked(candidates)
+    flat = [c for view in candidates for c in view]
+    rows = tuple(positions) * len(candidates)
+    was, now = (_answers(flat, rows, state, settings, tuple(margins)) for state in (before, after))
+    batch = _stacked(flat)
     owner = np.concatenate((batch.probe_owner, batch.probe_owner, batch.origin_owner))  # :func:`_answers`' layout
-    return np.bincount(owner[was != now], minlength=len(candidates)) > 0
+    return np.bincount(owner[was != now] % n, minlength=n) > 0
 
 
 @dataclass(frozen=True)
@@ -196,34 +219,40 @@ def _stacked(candidates) -> _Stacked:
 _ANSWERS: dict[tuple, tuple] = {}
 
 
-def _answers(candidates, positions: tuple, state, settings: RefinementSettings, margin: float) -> np.ndarray:
+def _answers(candidates, positions: tuple, state, settings: RefinementSettings, margins: tuple) -> np.ndarray:
     """The three answers (see the module) at every probe of every candidate, for the part ``state``.
 
-    Returns (k_all,) bool: the candidates' probes hidden by it, their probes on its silhouette as a
-    twin's, their skeleton samples hidden by it (candidate by candidate within each group).
+    ``candidates``: V lists of n contacts, one after the other (view by view); ``state``: (V contacts or
+    None, position). Returns (k_all,) bool: the candidates' probes hidden by it, their probes on its
+    silhouette as a twin's, their skeleton samples hidden by it (candidate by candidate within each group).
     """
-    contacts, position = state
-    key = (id(contacts), position, tuple(map(id, candidates)), positions, margin, id(settings))
+    parts, position = state
+    key = (None if parts is None else tuple(map(id, parts)), position, tuple(map(id, candidates)), positions)
+    key += (margins, id(settings))
     cached = _ANSWERS.get(key)
     if cached is not None:
         return cached[0]
     batch = _stacked(candidates)
     probes, origins, probe_owner, origin_owner = batch.probes, batch.origins, batch.probe_owner, batch.origin_owner
     hidden, doubled, origin_hidden = (np.zeros(len(a), bool) for a in (probes, probes, origins))
-    if contacts is not None:
-        occluder, twin, sees_first = _relations(batch, positions, state, settings, margin)
+    if parts is not None:
+        view = np.repeat(np.arange(len(parts)), len(candidates) // len(parts))  # each candidate's view
+        margin = np.asarray(margins, dtype=np.float64).take(view)
+        occluder, twin, sees_first = _relations(batch, positions, parts, position, view, margin, settings)
         involved = occluder | twin  # a candidate q may neither hide nor twin reads nothing of it
-        # a candidate whose turn comes first sees the part's first silhouette (group 0), the others its
-        # final one (group 1): both questions in one call
-        silhouettes, quad_group = contacts.silhouettes
-        group = (~sees_first).astype(np.intp)
+        # in each view, a candidate whose turn comes first sees the part's first silhouette, the others
+        # its final one: every question in one call, each hit against its view's and turn's group
+        pieces = [c.silhouettes for c in parts]
+        silhouettes = Silhouettes.concatenate(piece[0] for piece in pieces)
+        quad_group = np.concatenate([2 * v + piece[1] for v, piece in enumerate(pieces)])
+        group = 2 * view + ~sees_first
         at = np.flatnonzero(involved[probe_owner])
         owner = probe_owner[at]
         inside, nearer = coverage(
             probes[at],
             silhouettes,
             tolerance=settings.outline_tolerance_px,
-            nearer_than=batch.probe_depth[at] + margin,
+            nearer_than=batch.probe_depth[at] + margin[owner],
             groups=(group[owner], quad_group),
         )
         hidden[at], doubled[at] = nearer & occluder[owner], inside & twin[owner]
@@ -233,40 +262,38 @@ def _answers(candidates, positions: tuple, state, settings: RefinementSettings, 
             origins[at],
             silhouettes,
             tolerance=ROUND_OFF_PX,
-            nearer_than=batch.depth[at] + margin,
+            nearer_than=batch.depth[at] + margin[owner],
             groups=(group[owner], quad_group),
         )[1]
     answers = np.concatenate((hidden, doubled, origin_hidden))
     if len(_ANSWERS) >= 64:
         _ANSWERS.pop(next(iter(_ANSWERS)))
-    _ANSWERS[key] = (answers, contacts, candidates)  # the objects are kept so that their ids stay theirs
+    _ANSWERS[key] = (answers, parts, candidates)  # the objects are kept so that their ids stay theirs
     return answers
 
 
-def _relations(batch: _Stacked, positions, state, settings: RefinementSettings, margin: float):
-    """(occluder, twin, sees_first), each (n,) bool, of the n stacked candidates and the part ``state``
-    (contacts, position): it may hide them, it is their twin, their turn comes before its."""
-    contacts, position = state
-    n = len(batch.width)
+def _relations(batch: _Stacked, positions, parts, position, view, margin, settings: RefinementSettings):
+    """(occluder, twin, sees_first), each (k,) bool, of k stacked candidates and the part seen as ``parts``
+    (its contacts per view) at document ``position``: in each candidate's ``view`` ((k,) int, with its depth
+    ``margin`` (k,)) it may hide the candidate, it is the candidate's twin, the candidate's turn comes first."""
     twin = twin_pairs(
         batch.rows,
         batch.width,
-        np.broadcast_to(contacts.origins, batch.rows.shape),
-        np.full(n, contacts.width),
+        np.stack([c.origins for c in parts]).take(view, axis=0),
+        np.array([c.width for c in parts]).take(view),
         distance_px=settings.twin_distance_px,
         width_ratio=settings.twin_width_ratio,
     )
-    occluder = (
-        ~twin
-        & may_hide(
-            batch.lo,
-            batch.hi,
-            batch.depth_low,
-            contacts.lo[None],
-            contacts.hi[None],
-            [contacts.depth.max()],
-            tolerance=settings.outline_tolerance_px,
-            margin=margin,
-        )[:, 0]
+    hides = may_hide(
+        batch.lo,
+        batch.hi,
+        batch.depth_low,
+        np.stack([c.lo for c in parts]),
+        np.stack([c.hi for c in parts]),
+        [c.depth.max() for c in parts],
+        tolerance=settings.outline_tolerance_px,
+        margin=margin[:, None],
     )
-    return occluder, twin, turns_before(batch.depth_mean, positions, contacts.depth.mean(), position)
+    occluder = ~twin & hides[np.arange(len(view)), view]
+    means = np.array([c.depth.mean() for c in parts]).take(view)
+    return occluder, twin, turns_before(batch.depth_mean, positions, means, position)

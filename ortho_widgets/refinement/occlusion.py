@@ -240,10 +240,11 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
     nearer = inside.copy()
     if not len(x) or not len(silhouettes):
         return inside, nearer
-    pair_hit, pair_quad = _box_pairs(x, y, silhouettes.lo - tolerance, silhouettes.hi + tolerance)
-    if groups is not None:
-        same = groups[0][pair_hit] == groups[1][pair_quad]
-        pair_hit, pair_quad = pair_hit[same], pair_quad[same]
+    lo, hi = silhouettes.lo - tolerance, silhouettes.hi + tolerance
+    if groups is None:
+        pair_hit, pair_quad = _box_pairs(x, y, lo, hi)
+    else:
+        pair_hit, pair_quad = _group_pairs(x, y, lo, hi, *groups)
     if not pair_hit.size:
         return inside, nearer
     # (4, k): each pair's distances inside its quadrilateral's four edges, element by element (the same
@@ -261,6 +262,25 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
         nearer_pair = within & (silhouettes.depth[pair_quad] > np.asarray(nearer_than)[pair_hit])
         nearer[pair_hit[nearer_pair]] = True
     return inside, nearer
+
+
+def _group_pairs(x, y, lo, hi, hit_group, quad_group) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_box_pairs` of hits and boxes of the same group (``hit_group`` (r,), ``quad_group`` (m,) int).
+
+    Only the hits inside the box around their group's boxes go into the pair test: a part's rays probe
+    the whole drawing, another part's silhouette covers a corner of it.
+    """
+    groups = int(quad_group.max()) + 1
+    group_lo, group_hi = np.full((2, groups), np.inf), np.full((2, groups), -np.inf)
+    np.minimum.at(group_lo, (slice(None), quad_group), lo)
+    np.maximum.at(group_hi, (slice(None), quad_group), hi)
+    group = np.minimum(hit_group, groups - 1)  # a group without boxes has an empty box
+    near_lo, near_hi = group_lo.take(group, axis=1), group_hi.take(group, axis=1)
+    near = ((x >= near_lo[0]) & (x <= near_hi[0]) & (y >= near_lo[1]) & (y <= near_hi[1])).nonzero()[0]
+    near = near[hit_group[near] < groups]
+    pair_hit, pair_quad = _box_pairs(x[near], y[near], lo, hi)
+    same = hit_group[near[pair_hit]] == quad_group[pair_quad]
+    return near[pair_hit[same]], pair_quad[same]
 
 
 def _box_pairs(x, y, lo, hi) -> tuple[np.ndarray, np.ndarray]:
