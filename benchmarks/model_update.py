@@ -1,10 +1,11 @@
 """Speed of the reactive model: the update after moving one key point of one part of the 8-part sample.
 
 Each part of the bundled sample character in turn has its middle key point moved by one pixel (front
-view, epipolar lock on), back and forth; the model re-runs what the move touched and publishes the new
-meshes. Three models: the default (the moved part and the parts whose refinement reads it differently
-are reconstructed, the others standing in as context, so every mesh equals a full reconstruction's),
-``follow_overlaps=False`` (the moved part only) and ``refine=False`` (base meshes only); then the bytes
+view, epipolar lock on), back and forth and a thousandth of a pixel further each time (every state new);
+the model re-runs what the move touched and publishes the new meshes. Three models: the default (the
+moved part and the parts whose refinement reads it differently are reconstructed, the others standing in
+as context, so every mesh equals a full reconstruction's), ``follow_overlaps=False`` (the moved part only)
+and ``refine=False`` (base meshes only); then the default moving between two states only, and the bytes
 the 3D preview sends per move.
 Prints the figures and writes them into docs/benchmarks.md (section "model_update"). Run from the repository
 root:
@@ -27,6 +28,8 @@ TARGET_MS = 5.0
 #: the model's own share of an update (checks, history, which parts to re-run, the merged mesh)
 OVERHEAD_TARGET_MS = 1.0
 MOVES = 31
+#: (px) each move goes this much past the last: every state is new, so no cache of an earlier state answers
+DRIFT_PX = 1e-3
 WARMUP = 2
 MODES = {
     "default (the moved part and the parts that read it, exact)": {},
@@ -35,14 +38,16 @@ MODES = {
 }
 
 
-def moves(model: Model, name: str, count: int) -> list[dict]:
-    """Move key point 1 of part ``name`` one pixel back and forth ``count`` times; per-move figures."""
+def moves(model: Model, name: str, count: int, *, drift: float = DRIFT_PX) -> list[dict]:
+    """Move key point 1 of part ``name`` one pixel back and forth ``count`` times, each move ``drift``
+    pixels past the last position seen there (0: back and forth between two states); per-move figures."""
     index = min(1, len(model.document.part(name).alignment["front"]) - 1)
     x, y = model.document.part(name).alignment["front"][index]
     figures = []
     for step in range(count + WARMUP):
         start = time.perf_counter()
-        if not model.move_point(name, "front", index, (x + (1.0 if step % 2 == 0 else 0.0), y)):
+        target = (x + (1.0 if step % 2 == 0 else 0.0) + drift * step, y)
+        if not model.move_point(name, "front", index, target):
             raise RuntimeError(f"moving a key point of {name!r} was rejected: {model.error}")
         wall = (time.perf_counter() - start) * 1e3
         if step >= WARMUP:
@@ -103,6 +108,7 @@ def main() -> None:
     for mode, options in MODES.items():
         model = Model(doc, **options)
         results[mode] = {name: moves(model, name, MOVES) for name in names}
+    revisits = [f for name in names for f in moves(Model(doc), name, MOVES, drift=0.0)]
     drag = drag_step_ms(Model(doc), "arm_r")
     wire = bytes_per_update(doc, names)
 
@@ -112,7 +118,8 @@ def main() -> None:
         f"`python benchmarks/model_update.py` on {machine()}; the bundled sample character ({len(names)} parts, "
         f"560 x 560 drawings) at the default resolution ({resolution.samples} sections x {resolution.ring} "
         f"vertices per part). Each part in turn has its middle key point moved by one pixel, {MOVES} times "
-        "(`Model.move_point`, epipolar lock on); figures are medians over all parts' moves. *update* is "
+        f"(`Model.move_point`, epipolar lock on), back and forth and {DRIFT_PX:g} px further each time, so that "
+        "every move reaches a state the model has not seen; figures are medians over all parts' moves. *update* is "
         "`Model.last_update_ms` (from the call to the new meshes, before observers run), *reconstruction* "
         "the `reconstruct()` calls inside it, *model* the rest (checks, history, which parts to re-run, the "
         "merged mesh).",
@@ -149,7 +156,12 @@ def main() -> None:
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
         print(f"  {name:10s} " + "  ".join(cells))
     worst = max(wire.values())
+    revisit = median(revisits, "update")
     lines += [
+        "",
+        f"Moving back and forth between the same two positions (no drift: caches keyed by content, such as the "
+        f"silhouettes', answer for the state seen two moves before), the default model's update is {revisit:.2f} ms "
+        "median.",
         "",
         f"One move inside `Model.hold()` (a drag: checked and shown, meshes deferred to the end): {drag:.3f} ms "
         "median.",
@@ -171,6 +183,7 @@ def main() -> None:
         "the positions of parts whose mesh changed are sent (float32; the index is reused, normals are "
         "computed in the browser); a re-run part whose mesh came out the same sends nothing.",
     ]
+    print(f"back and forth between two states (default model): {revisit:.2f} ms")
     print(f"one move inside a hold: {drag:.3f} ms")
     path = write_section("model_update", "\n".join(lines))
     print(f"wrote {path}")
