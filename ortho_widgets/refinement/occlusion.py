@@ -63,27 +63,32 @@ class Silhouettes:
     def from_corners(cls, corners, part, depth) -> Silhouettes:
         """From (m, 4, 2) corners in order around each quadrilateral; flat ones (no area) are dropped."""
         corners = np.asarray(corners, dtype=np.float64)
+        return cls.from_corner_coordinates(corners.transpose(2, 1, 0), part, depth)
+
+    @classmethod
+    def from_corner_coordinates(cls, corners, part, depth) -> Silhouettes:
+        """From (2, 4, m) corners (coordinates, then corners in order around each quadrilateral: the
+        layout of the attributes); flat ones (no area) are dropped."""
         following = np.concatenate((corners[:, 1:], corners[:, :1]), axis=1)  # (np.roll: slower)
-        area = 0.5 * np.sum(corners[..., 0] * following[..., 1] - following[..., 0] * corners[..., 1], axis=1)
+        (x, y), (next_x, next_y) = corners, following
+        area = 0.5 * (x * next_y - next_x * y).sum(axis=0)
         solid = np.abs(area) > 1e-6  # an end seen edge-on covers nothing
-        corners, following = corners[solid], following[solid]
-        edge = following - corners
-        sign = np.sign(area[solid])[:, None]
-        normal_x, normal_y = -edge[..., 1] * sign, edge[..., 0] * sign
+        corners = corners.compress(solid, axis=2)
+        (x, y), (edge_x, edge_y) = corners, following.compress(solid, axis=2) - corners
+        sign = np.sign(area.compress(solid))
+        normal_x, normal_y = -edge_y * sign, edge_x * sign
         # their lengths as np.linalg.norm computes them, in fewer steps
         length = np.maximum(np.sqrt(normal_x**2 + normal_y**2), 1e-12)
         normal_x /= length
         normal_y /= length
-        offsets = normal_x * corners[..., 0] + normal_y * corners[..., 1]
-        box = np.ascontiguousarray(corners.transpose(2, 1, 0))  # (2, 4, m)
         return cls(
-            np.ascontiguousarray(normal_x.T),
-            np.ascontiguousarray(normal_y.T),
-            np.ascontiguousarray(offsets.T),
-            box.min(axis=1),
-            box.max(axis=1),
-            np.asarray(part)[solid],
-            np.asarray(depth, dtype=np.float64)[solid],
+            normal_x,
+            normal_y,
+            normal_x * x + normal_y * y,
+            corners.min(axis=1),
+            corners.max(axis=1),
+            np.asarray(part).compress(solid),
+            np.asarray(depth, dtype=np.float64).compress(solid),
         )
 
     @classmethod
@@ -115,8 +120,8 @@ def medians(values) -> np.ndarray:
 
 
 def robust_widths(distance) -> np.ndarray:
-    """(s, 2) boundary distances with gaps filled along the skeleton, a running median of ``_MEDIAN``, and
-    at most ``_WIDEST`` times each side's median.
+    """(2, s) the +m and -m sides' boundary distances of (s, 2) ``distance``, with gaps filled along the
+    skeleton, a running median of ``_MEDIAN``, and at most ``_WIDEST`` times each side's median.
 
     A sample that stopped on a line inside its part (the ellipse of an end seen obliquely, a detail) or
     found nothing does not dent the silhouette, and one that ran along a line does not stretch it; at the
@@ -137,12 +142,12 @@ def robust_widths(distance) -> np.ndarray:
             sides, (2, s - 2 * half, _MEDIAN), (along, step, step), writeable=False
         )
         middle = np.partition(windows, half, axis=-1)[..., half]
-        sides = np.concatenate(
-            (np.repeat(middle[:, :1], half, axis=1), middle, np.repeat(middle[:, -1:], half, axis=1)), axis=1
-        )
+        sides = np.empty_like(sides)  # (filled by slices: fewer steps than repeat and concatenate)
+        sides[:, half:-half] = middle
+        sides[:, :half], sides[:, -half:] = middle[:, :1], middle[:, -1:]
     # a ray that ran along a line (an arm leaving the torso parallel to the rays) measured no width: a
     # silhouette hides at most ``_WIDEST`` times its typical width
-    return np.minimum(sides, _WIDEST * medians(sides)[:, None]).T
+    return np.minimum(sides, _WIDEST * medians(sides)[:, None], out=sides)
 
 
 _CACHE: dict[bytes, Silhouettes] = {}
@@ -181,16 +186,32 @@ def _silhouette(part, origins, directions, distance, depth, end_height) -> Silho
     width = robust_widths(distance)
     if not np.isfinite(width).all() or len(origins) < 2:
         return Silhouettes.concatenate([])
-    plus = origins + width[:, :1] * directions
-    minus = origins - width[:, 1:] * directions
-    along = np.stack((plus[:-1], plus[1:], minus[1:], minus[:-1]), axis=1)
+    # per coordinate: numpy is slow over a last axis of length 2
+    (origin_x, origin_y), (direction_x, direction_y) = origins.T, directions.T
+    plus_x, plus_y = origin_x + width[0] * direction_x, origin_y + width[0] * direction_y
+    minus_x, minus_y = origin_x - width[1] * direction_x, origin_y - width[1] * direction_y
     # at each end the section's projection: a box across the skeleton's image direction (the image
     # perpendicular of +m), also for a part seen end-on, whose samples all project to one point
-    across = np.stack((-directions[[0, -1], 1], directions[[0, -1], 0]), axis=-1) * np.asarray(end_height)[:, None]
-    ends = [[plus[i] - u, plus[i] + u, minus[i] + u, minus[i] - u] for i, u in zip((0, -1), across, strict=True)]
-    corners = np.concatenate((along, np.asarray(ends)))
-    d = np.concatenate((0.5 * (depth[:-1] + depth[1:]), depth[[0, -1]]))
-    return Silhouettes.from_corners(corners, np.full(len(corners), part, np.intp), d)
+    across_x, across_y = -direction_y.take(_ENDS) * end_height, direction_x.take(_ENDS) * end_height
+    corners = np.empty((2, 4, len(origins) + 1))
+    _fill_corners(corners[0], plus_x, minus_x, across_x)
+    _fill_corners(corners[1], plus_y, minus_y, across_y)
+    d = np.concatenate((0.5 * (depth[:-1] + depth[1:]), depth.take(_ENDS)))
+    return Silhouettes.from_corner_coordinates(corners, np.full(len(d), part, np.intp), d)
+
+
+#: the end samples of a skeleton
+_ENDS = [0, -1]
+
+
+def _fill_corners(corners, plus, minus, across) -> None:
+    """Fill (4, s + 1) ``corners``, one coordinate of a silhouette's corners, from that of the (s,) boundary
+    points on the +m and -m sides and of the (2,) end sections' half extents across the skeleton: the
+    s - 1 quadrilaterals between samples, then one around each end."""
+    corners[0, :-2], corners[1, :-2], corners[2, :-2], corners[3, :-2] = plus[:-1], plus[1:], minus[1:], minus[:-1]
+    plus_end, minus_end = plus.take(_ENDS), minus.take(_ENDS)
+    corners[0, -2:], corners[1, -2:] = plus_end - across, plus_end + across
+    corners[2, -2:], corners[3, -2:] = minus_end + across, minus_end - across
 
 
 def hidden_hits(hits, depth, silhouettes: Silhouettes, *, tolerance: float, margin: float) -> np.ndarray:
