@@ -232,7 +232,7 @@ def reconstruct(
             doc, batch[0], cameras, fields, batch[1], batch[2], frozen=frozen, settled=settled
         )
         if frozen.any():
-            own = np.flatnonzero(~frozen)
+            own = (~frozen).nonzero()[0]
             skeletons = batch[1].take(own)
             boundaries = {view: batch[2][view].take(own) for view in VIEW_NAMES}
     now = time.perf_counter()
@@ -341,8 +341,9 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     for view in VIEW_NAMES:
         vb: ViewBoundaries = boundaries[view]
         # hidden samples (OCCLUDED) are the refinement's to report
-        missing = (np.isnan(vb.distance) & (vb.source != occluded)).mean(axis=(1, 2))
-        for index in np.flatnonzero(missing > 0.5):
+        # (the flags' mean as their count over the size: fewer steps)
+        missing = (np.isnan(vb.distance) & (vb.source != occluded)).sum(axis=(1, 2)) / vb.source[0].size
+        for index in (missing > 0.5).nonzero()[0]:
             warnings.append(
                 f"part {skeletons.names[index]!r}: no edge found for {missing[index]:.0%} of its {view} boundary; "
                 "interpolated (add an addition stroke or an edge mark)"
@@ -353,11 +354,11 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         plus, minus = w[..., 0].copy(), w[..., 1].copy()
         w[..., 0] = np.where(empty[:, None, 0], minus, plus)
         w[..., 1] = np.where(empty[:, None, 1], plus, minus)
-        vb.source[np.broadcast_to(empty[:, None, :], vb.source.shape)] = fallback_code
+        np.copyto(vb.source, fallback_code, where=empty[:, None, :])  # (broadcast: no mask made)
     front, side = world["front"], world["side"]
     front_none, side_none = np.isnan(front).all(axis=(1, 2)), np.isnan(side).all(axis=(1, 2))
     both = front_none & side_none
-    for index in np.flatnonzero(both):
+    for index in both.nonzero()[0]:
         warnings.append(
             f"part {skeletons.names[index]!r}: no boundary found in either view; built with a default radius"
         )

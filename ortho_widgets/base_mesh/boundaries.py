@@ -14,6 +14,8 @@ from enum import IntEnum
 import cv2
 import numpy as np
 
+from ..geometry.vectors import stack_last
+
 
 @dataclass(frozen=True)
 class EdgeField:
@@ -75,6 +77,12 @@ _MAX_LINE = 12.0
 _LOOKAHEAD = 8
 #: fine-search spacing (pixels)
 _FINE = 0.5
+#: (1, _LOOKAHEAD) the march's probes along a ray in one pass, in pixels past the pass's start
+_AHEAD = np.arange(_LOOKAHEAD, dtype=np.float64)[None, :]
+#: (1, k) where a line's run is read around a ray's arrival near it (pixels from there), and (1, k) their
+#: column indices
+_CENTRE_OFFSETS = np.arange(-_NEAR - 1.0, _MAX_LINE + _NEAR, _FINE)[None, :]
+_COLUMNS = np.arange(_CENTRE_OFFSETS.shape[1])[None, :]
 
 
 def ray_points(origins, directions, along) -> tuple[np.ndarray, np.ndarray]:
@@ -102,10 +110,12 @@ def _lookup(image: np.ndarray, x, y, window=None):
     if window is None:
         inside = (x >= 0) & (x < w) & (y >= 0) & (y < h)
     else:
-        x0, x1, height = window.T.reshape((3, len(window)) + (1,) * (np.ndim(x) - 1))
+        x0, x1, height = window.T[(...,) + (None,) * (np.ndim(x) - 1)]  # (views, no copies)
         inside = (x >= x0) & (x < x1) & (y >= 0) & (y < height)
-    flat = np.where(inside, np.floor(y) * w + np.floor(x), 0).astype(np.intp)
-    return image.ravel()[flat], inside
+    flat = np.floor(y)
+    flat *= w
+    flat += np.floor(x)
+    return image.ravel().take(np.where(inside, flat, 0).astype(np.intp)), inside
 
 
 def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0, *, window=None) -> np.ndarray:
@@ -130,38 +140,47 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0, *, w
     origins = np.asarray(origins, dtype=np.float64)
     directions = np.asarray(directions, dtype=np.float64)
     n = len(origins)
-    reach = np.broadcast_to(np.asarray(reach, dtype=np.float64), (n,))
-    travelled = np.array(np.broadcast_to(np.asarray(start, dtype=np.float64), (n,)))
-    near = np.full(n, np.nan)
+    reach, travelled = _per_ray(reach, n), _per_ray(start, n)
+    near = _per_ray(np.nan, n)
     window = np.array([[0.0, field.shape[1], field.shape[0]]]).repeat(n, 0) if window is None else window
     on_line, _ = _lookup(field.mask, *ray_points(origins, directions, travelled), window)
-    active = np.flatnonzero(~on_line & (travelled <= reach))
-    # compacted copies of the unfinished rays, so each pass touches only them
-    o, d, r, along, win = origins[active], directions[active], reach[active], travelled[active], window[active]
-    ahead = np.arange(_LOOKAHEAD, dtype=np.float64)
+    in_reach = travelled <= reach
+    active = (~on_line & in_reach).nonzero()[0]
+    # compacted copies of the unfinished rays, so each pass touches only them (rows gathered by take:
+    # numpy's fancy indexing of rows is several times slower)
+    o, d, r, along, win = (a.take(active, axis=0) for a in (origins, directions, reach, travelled, window))
     while active.size:
         # each pass probes a few points one pixel apart (a ray grazing a line still moves fast),
         # then jumps by the clearance at the last one (sphere tracing: never over a line)
-        positions = along[:, None] + ahead[None, :]
+        positions = along[:, None] + _AHEAD
         clearance, inside = _lookup(field.distance, *ray_points(o, d, positions), win)
         within = positions <= r[:, None]
         near_line = inside & (clearance <= _NEAR) & within
         stop = near_line | ~(inside & within)  # (the reach of an unfinished ray is never NaN)
-        first = np.argmax(stop, axis=1)
-        rows = np.arange(len(active))
-        stopped = stop[rows, first]
-        arrived = near_line[rows, first]  # a ray near a line stopped there
-        near[active[arrived]] = positions[rows[arrived], first[arrived]]
+        # each row's first stop, by its flat index (fewer steps than indexing rows and columns)
+        first = stop.argmax(axis=1)
+        first += np.arange(0, len(first) * _LOOKAHEAD, _LOOKAHEAD)
+        stopped = stop.ravel().take(first)
+        arrived = near_line.ravel().take(first).nonzero()[0]  # a ray near a line stopped there
+        near[active.take(arrived)] = positions.ravel().take(first.take(arrived))
         along = positions[:, -1] + np.maximum(clearance[:, -1] - (_NEAR - 0.5), _MIN_STEP)
-        keep = np.flatnonzero(~stopped)  # indices: cheaper than a mask for the six arrays
-        active, o, d, r, along, win = active[keep], o[keep], d[keep], r[keep], along[keep], win[keep]
+        keep = (~stopped).nonzero()[0]  # indices: cheaper than a mask for the six arrays
+        active, o, d, r, along, win = (a.take(keep, axis=0) for a in (active, o, d, r, along, win))
     result = _line_centres(field, origins, directions, near, window)
-    inked = np.flatnonzero(on_line & (travelled <= reach))
+    inked = (on_line & in_reach).nonzero()[0]
     if inked.size:
         result[inked] = _filled_runs(
-            field, origins[inked], directions[inked], travelled[inked], reach[inked], window[inked]
+            field, *(a.take(inked, axis=0) for a in (origins, directions, travelled, reach, window))
         )
     return result
+
+
+def _per_ray(value, n: int) -> np.ndarray:
+    """(n,) float, a new array of ``value`` (a float or (n,) float): np.broadcast_to and a copy in fewer
+    steps."""
+    values = np.empty(n)
+    values[:] = value
+    return values
 
 
 def _filled_runs(field: EdgeField, origins, directions, start, reach, window) -> np.ndarray:
@@ -195,23 +214,27 @@ def _filled_runs(field: EdgeField, origins, directions, start, reach, window) ->
 
 def _line_centres(field: EdgeField, origins, directions, near, window) -> np.ndarray:
     """Refine rays that arrived near a line to the centre of that line's run of mask pixels."""
-    found = np.flatnonzero(~np.isnan(near))
-    result = np.full(len(origins), np.nan)
+    found = (~np.isnan(near)).nonzero()[0]
+    result = _per_ray(np.nan, len(origins))
     if not found.size:
         return result
-    offsets = np.arange(-_NEAR - 1.0, _MAX_LINE + _NEAR, _FINE)
-    along = np.maximum(near[found, None] + offsets[None, :], 0.0)  # (f, k)
-    on_line, inside = _lookup(field.mask, *ray_points(origins[found], directions[found], along), window[found])
+    along = np.maximum(near.take(found)[:, None] + _CENTRE_OFFSETS, 0.0)  # (f, k)
+    on_line, inside = _lookup(
+        field.mask,
+        *ray_points(*(a.take(found, axis=0) for a in (origins, directions)), along),
+        window.take(found, axis=0),
+    )
     on_line &= inside
     hit = on_line.any(axis=1)
-    first = np.argmax(on_line, axis=1)
+    first = on_line.argmax(axis=1)
     # the run ends at the first False after ``first``
-    after = np.arange(on_line.shape[1])[None, :] > first[:, None]
-    off_after = after & ~on_line
+    off_after = _COLUMNS > first[:, None]
+    off_after &= ~on_line
     has_end = off_after.any(axis=1)
-    last = np.where(has_end, np.argmax(off_after, axis=1) - 1, first)
-    rows = np.arange(len(found))
-    start_d, end_d = along[rows, first], along[rows, last]
+    last = np.where(has_end, off_after.argmax(axis=1) - 1, first)
+    # (flat indices: fewer steps than indexing rows and columns)
+    row_starts = np.arange(0, along.size, along.shape[1])
+    start_d, end_d = along.ravel().take(first + row_starts), along.ravel().take(last + row_starts)
     centre = np.where(has_end, 0.5 * (start_d + end_d), start_d)
     result[found[hit]] = centre[hit]
     return result
@@ -247,7 +270,7 @@ def line_exits(field: EdgeField, origins, directions, along) -> np.ndarray:
     distance = np.asarray(along, dtype=np.float64)[:, None] + offsets[None, :]
     inked, inside = _lookup(field.mask, *ray_points(origins, directions, distance))
     off = ~(inked & inside)
-    first = np.where(off.any(axis=1), np.argmax(off, axis=1), len(offsets) - 1)
+    first = np.where(off.any(axis=1), off.argmax(axis=1), len(offsets) - 1)
     return distance[np.arange(len(distance)), first]
 
 
@@ -333,9 +356,10 @@ class ViewBoundaries:
     def take(self, index) -> ViewBoundaries:
         """The rows of the parts at positions ``index`` (a sequence of ints), in that order."""
         index = list(index)
-        hidden, first = (None if a is None else a[index] for a in (self.hidden, self.first))
+        # (take: numpy's fancy indexing copies rows several times slower)
+        hidden, first = (None if a is None else a.take(index, axis=0) for a in (self.hidden, self.first))
         contacts = None if self.contacts is None else [self.contacts[i] for i in index]
-        return ViewBoundaries(*(getattr(self, name)[index] for name in _ROWS), hidden, first, contacts)
+        return ViewBoundaries(*(getattr(self, name).take(index, axis=0) for name in _ROWS), hidden, first, contacts)
 
     @classmethod
     def concatenate(cls, pieces) -> ViewBoundaries:
@@ -370,11 +394,10 @@ def view_rays(camera, positions: np.ndarray, measured: np.ndarray):
     dx, dy = camera.pixel_direction_coordinates(measured)
     scale = np.sqrt(dx * dx + dy * dy)  # np.linalg.norm's arithmetic, without its wrapper
     length = np.maximum(scale, 1e-12)
-    origins = np.stack((x, y), axis=-1)
-    directions = np.stack((dx / length, dy / length), axis=-1)
+    origins, directions = stack_last((x, y)), stack_last((dx / length, dy / length))
     # the march reads pixels: a skeleton on a pixel corner (a part seen end-on at a whole pixel) must give
     # the same hits however its batch rounded it, so rays start on a grid far finer than a pixel
-    return np.round(origins, _RAY_DECIMALS), np.round(directions, _RAY_DECIMALS), scale
+    return origins.round(_RAY_DECIMALS, out=origins), directions.round(_RAY_DECIMALS, out=directions), scale
 
 
 #: the signs of the two rays of a sample, along +m and -m, as (2, 1) factors of its direction
@@ -405,15 +428,15 @@ def search_views(fields: dict, cameras, positions, measured: dict, *, joined=Non
         origins, directions, scale = view_rays(cameras[name], positions, measured[name])
         rays[name] = (origins, directions, scale)
         # two rays per sample, +m then -m
-        origins_all.append(np.repeat(origins.reshape(-1, 2), 2, axis=0) + [windows[k, 0], 0.0])
+        origins_all.append(origins.reshape(-1, 2).repeat(2, axis=0) + [windows[k, 0], 0.0])
         directions_all.append((directions.reshape(-1, 1, 2) * _SIDES).reshape(-1, 2))
-    rays_per_view = np.full(len(names), 2 * c * s)
+    rays_per_view = [2 * c * s] * len(names)
     distance = march_to_edges(
         joined,
         np.concatenate(origins_all),
         np.concatenate(directions_all),
-        np.repeat([float(np.hypot(*fields[name].shape)) for name in names], rays_per_view),
-        window=np.repeat(windows, rays_per_view, axis=0),
+        np.array([float(np.hypot(*fields[name].shape)) for name in names]).repeat(rays_per_view),
+        window=windows.repeat(rays_per_view, axis=0),
     )
     result, offset = {}, 0
     for name in names:

@@ -13,7 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from ..geometry.vectors import cross, dot, unit
+from ..geometry.vectors import cross, dot, stack_last, unit
 
 #: below this |T x view axis| a view sees the skeleton end-on and measures T x (the other axis)
 END_ON = 0.25
@@ -39,8 +39,8 @@ def pole_directions(tangents: np.ndarray):
     # (the same arithmetic: the zero coordinate adds nothing to the squared length)
     zero = np.zeros_like(tx)
     front_length, side_length = _length(ty, tx), _length(tz, ty)
-    m_front = np.stack((ty / front_length, -tx / front_length, zero), axis=-1)
-    m_side = np.stack((zero, tz / side_length, -ty / side_length), axis=-1)
+    m_front = stack_last((ty / front_length, -tx / front_length, zero))
+    m_side = stack_last((zero, tz / side_length, -ty / side_length))
     # a view that looks along the skeleton sees the whole section: it measures the direction
     # perpendicular to the other view's, in the section plane
     if end_on_front.any():
@@ -93,7 +93,7 @@ def quadrant_radii(front: np.ndarray, side: np.ndarray, e1: np.ndarray, e2: np.n
     mean_a = 0.5 * (a_plus + a_minus)
     b_plus = np.where(circular, mean_a, b_plus)
     b_minus = np.where(circular, mean_a, b_minus)
-    return np.stack((a_plus, a_minus, b_plus, b_minus), axis=-1)
+    return stack_last((a_plus, a_minus, b_plus, b_minus))
 
 
 @lru_cache(maxsize=16)

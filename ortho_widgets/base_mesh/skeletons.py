@@ -54,7 +54,7 @@ class Skeletons:
             [self.names[i] for i in index],
             [self.key_points[i] for i in index],
             self.t,
-            *(getattr(self, name)[index] for name in _STACKED),
+            *(getattr(self, name).take(index, axis=0) for name in _STACKED),  # (take: fancy indexing is slower)
             [w for w in self.warnings if any(repr(self.names[i]) in w for i in index)],
         )
 

@@ -186,24 +186,14 @@ def rotation_minimizing_frames(tangents: np.ndarray, first_normal: np.ndarray):
     a, b = tangents[:, :-1], tangents[:, 1:]
     axis = cross(a, b)  # sin(angle) * unit axis
     cos = np.sum(a * b, axis=-1)
-    zero = np.zeros_like(cos)
-    skew = np.stack(
-        (
-            zero,
-            -axis[..., 2],
-            axis[..., 1],
-            axis[..., 2],
-            zero,
-            -axis[..., 0],
-            -axis[..., 1],
-            axis[..., 0],
-            zero,
-        ),
-        axis=-1,
-    ).reshape(c, s - 1, 3, 3)
+    # the axis's skew matrix, its zeros in place (fewer steps than stacking nine components)
+    skew = np.zeros((c, s - 1, 3, 3))
+    skew[..., 0, 1], skew[..., 0, 2], skew[..., 1, 2] = -axis[..., 2], axis[..., 1], -axis[..., 0]
+    skew[..., 1, 0], skew[..., 2, 0], skew[..., 2, 1] = axis[..., 2], -axis[..., 1], axis[..., 0]
     # Rodrigues: R = I + K + K^2 / (1 + cos); antiparallel steps (cos ~ -1) do not occur on sampled curves
-    steps = _IDENTITY + skew + (skew @ skew) / np.maximum(1.0 + cos, 1e-12)[..., None, None]
-    transport = np.concatenate((np.broadcast_to(_IDENTITY, (c, 1, 3, 3)), steps), axis=1)
+    transport = np.empty((c, s, 3, 3))
+    transport[:, 0] = _IDENTITY
+    np.add(_IDENTITY + skew, (skew @ skew) / np.maximum(1.0 + cos, 1e-12)[..., None, None], out=transport[:, 1:])
     offset = 1
     while offset < s:  # inclusive scan: transport[j] = steps[j-1] @ ... @ steps[0]
         transport[:, offset:] = transport[:, offset:] @ transport[:, :-offset]

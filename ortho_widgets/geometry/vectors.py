@@ -5,13 +5,22 @@ from __future__ import annotations
 import numpy as np
 
 
+def stack_last(components) -> np.ndarray:
+    """(..., k) float: the k arrays of ``components``, each shaped like the first (or broadcasting to it),
+    side by side along a new last axis (``np.stack(components, axis=-1)`` without its wrapper's cost)."""
+    stacked = np.empty(np.shape(components[0]) + (len(components),))
+    for k, component in enumerate(components):
+        stacked[..., k] = component
+    return stacked
+
+
 def cross(a, b) -> np.ndarray:
     """(..., 3) x (..., 3) -> (..., 3) cross products (broadcasting)."""
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
     bx, by, bz = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx), axis=-1)
+    return stack_last((ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx))
 
 
 def dot(a, b) -> np.ndarray:

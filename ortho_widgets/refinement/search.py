@@ -38,6 +38,7 @@ from ..base_mesh.boundaries import (
     pixel_values,
     ray_points,
 )
+from ..geometry.vectors import stack_last
 from .additions import apply_additions
 from .contacts import DEPTH_DECIMALS, ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
 from .marks import part_edges
@@ -210,7 +211,7 @@ def pass_dips(
     good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & ~outside[rows, begun]
     good &= (crossed >= 2) & (crossed <= settings.max_crossings + 1)
     found = good.any(axis=1)
-    distance[ray[found]] = centre[found, np.argmax(good[found], axis=1)]
+    distance[ray[found]] = centre[found, good[found].argmax(axis=1)]
     return distance
 
 
@@ -245,7 +246,11 @@ def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: 
 def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
     """(c, 2 s, 2) origins and unit directions of every part's rays, +m and -m interleaved."""
     c, s = vb.origins.shape[:2]
-    return np.repeat(vb.origins, 2, axis=1), np.stack((vb.directions, -vb.directions), axis=2).reshape(c, 2 * s, 2)
+    # (filled by halves: fewer steps than np.stack)
+    directions = np.empty((c, s, 2, 2))
+    directions[:, :, 0] = vb.directions
+    np.negative(vb.directions, out=directions[:, :, 1])
+    return vb.origins.repeat(2, axis=1), directions.reshape(c, 2 * s, 2)
 
 
 def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, settings, *, frozen=None) -> list:
@@ -414,7 +419,7 @@ def refine_view(
             rays_o[p],
             rays_d[p],
             vb.distance[p].reshape(-1).copy(),
-            np.repeat(depth[p], 2),
+            depth[p].repeat(2),
             others,
             doubles,
             settings,
@@ -442,7 +447,7 @@ def refine_view(
             hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
             on_cap = np.min([polyline_distance(hits, stroke) for stroke in caps[p]], axis=0)
             distance[on_cap <= settings.outline_tolerance_px] = np.nan
-        distance[np.repeat(capped[p], 2)] = np.nan
+        distance[capped[p].repeat(2)] = np.nan
         source = np.where(np.isfinite(distance), _EDGE, np.where(passed, _OCCLUDED, _INTERPOLATED))
         if edges[p] is not None:
             hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
@@ -453,7 +458,7 @@ def refine_view(
         if passed.any():
             # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
             covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=ROUND_OFF_PX, margin=margin)
-            span[np.repeat(covered_origin, 2)] = np.nan
+            span[covered_origin.repeat(2)] = np.nan
             vb.hidden[p] = np.where((source == _OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
         occluded = np.count_nonzero(source == _OCCLUDED) / source.size
         if occluded > 0.5:
@@ -471,7 +476,9 @@ def refine_view(
                 vb.source[p],
                 window=settings.addition_window,
             )
-        if not np.array_equal(before, vb.distance[p], equal_nan=True):
+        after = vb.distance[p]
+        # (np.array_equal with equal_nan, without its wrapper's cost)
+        if not ((before == after) | (np.isnan(before) & np.isnan(after))).all():
             silhouettes.pop(p, None)  # its silhouette changed: recomputed if it hides a later part
 
     # what others read of each part, and where it reads them (for incremental updates)
@@ -540,7 +547,7 @@ def _march_part(
         if not ray.size:
             break
         hits = ray_points(_rows(origins, ray), _rows(directions, ray), distance[ray])  # (x, y)
-        probes.append(np.column_stack((*hits, depth[ray])))
+        probes.append(stack_last((*hits, depth.take(ray))))
         skip = stray[_ink_labels(regions, hits, (directions[ray, 0], directions[ray, 1]))]
         hidden = np.zeros(len(ray), bool)
         if len(others):
