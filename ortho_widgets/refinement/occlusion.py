@@ -93,6 +93,8 @@ class Silhouettes:
 
     @classmethod
     def concatenate(cls, pieces) -> Silhouettes:
+        """The pieces' quadrilaterals, one after the other; the same object for the same pieces as in a
+        recent call (a frozen part's silhouette stays one object between edits)."""
         pieces = list(pieces)
         if not pieces:
             return cls(
@@ -106,10 +108,22 @@ class Silhouettes:
             )
         if len(pieces) == 1:
             return pieces[0]
-        return cls(*(np.concatenate([getattr(p, f) for p in pieces], axis=-1) for f in cls.__dataclass_fields__))
+        key = tuple(map(id, pieces))
+        cached = _JOINED.get(key)
+        if cached is not None:
+            return cached[0]
+        joined = cls(*(np.concatenate([getattr(p, f) for p in pieces], axis=-1) for f in cls.__dataclass_fields__))
+        if len(_JOINED) >= 64:
+            _JOINED.pop(next(iter(_JOINED)))
+        _JOINED[key] = (joined, pieces)  # the pieces are kept so that their ids stay theirs
+        return joined
 
     def __len__(self) -> int:
         return len(self.part)
+
+
+#: recent concatenations: pieces' ids -> (joined silhouettes, pieces)
+_JOINED: dict[tuple, tuple] = {}
 
 
 def medians(values) -> np.ndarray:
