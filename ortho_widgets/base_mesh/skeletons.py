@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property, lru_cache
+from itertools import accumulate
 
 import numpy as np
 
@@ -102,7 +103,8 @@ def _all_key_points(parts, cameras: StereoPair) -> list:
     front = np.concatenate([part.alignment["front"] for part in parts])
     side = np.concatenate([part.alignment["side"] for part in parts])
     points, _ = cameras.triangulate(front, side)
-    return np.split(points, np.cumsum(counts)[:-1])
+    ends = list(accumulate(counts))  # (slices: np.split costs several times as much)
+    return [points[end - count : end] for count, end in zip(counts, ends, strict=True)]
 
 
 def part_key_points(part, cameras: StereoPair) -> np.ndarray:

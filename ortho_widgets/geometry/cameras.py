@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .vectors import stack_last
+
 VIEW_NAMES = ("front", "side")
 
 
@@ -163,7 +165,7 @@ class StereoPair:
             )
         y = 0.5 * (front_y + side_y)
         z = side_h * self.side.horizontal_axis[2]
-        points = np.column_stack((front_h, y, z))
+        points = stack_last((front_h, y, z))
         return points, np.abs(front_y - side_y) * self.front.pixels_per_unit
 
     def epipolar_row(self, view: str, pixels) -> np.ndarray:

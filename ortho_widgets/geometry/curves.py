@@ -15,7 +15,7 @@ def remove_coincident(points: np.ndarray, tolerance: float) -> np.ndarray:
     points = np.asarray(points, dtype=np.float64)
     if len(points) < 2:
         return points
-    step = norm(np.diff(points, axis=0), axis=1)
+    step = norm(points[1:] - points[:-1], axis=1)  # (np.diff's arithmetic, without its wrapper)
     keep = np.concatenate(([True], step > tolerance))
     return points[keep]
 
@@ -27,8 +27,8 @@ def catmull_rom_tangents(points: np.ndarray, knots: np.ndarray) -> np.ndarray:
     tangents: the non-uniform Catmull-Rom rule); at the ends the parabola through the last three key
     points, so a skeleton clicked along an arc leaves its ends along the arc. Per unit of ``knots``.
     """
-    h = np.diff(knots)[:, None]
-    slope = np.diff(points, axis=0) / h
+    h = (knots[1:] - knots[:-1])[:, None]  # (np.diff's arithmetic, without its wrapper)
+    slope = (points[1:] - points[:-1]) / h
     if len(points) == 2:
         return np.concatenate((slope, slope))
     tangents = np.empty_like(points)
@@ -79,30 +79,33 @@ class SkeletonCurves:
         for points in sets:
             if points.ndim != 2 or len(points) < 2:
                 raise ValueError(f"a skeleton needs (n >= 2, d) key points, got shape {points.shape}")
-            chords = norm(np.diff(points, axis=0), axis=1)
-            if np.any(chords <= 0):
+            # (np.diff's arithmetic and methods: numpy's Python wrappers cost more than the work here)
+            chords = norm(points[1:] - points[:-1], axis=1)
+            if (chords <= 0).any():
                 raise ValueError("consecutive key points coincide; drop them with remove_coincident() first")
-            tangents = catmull_rom_tangents(points, np.concatenate(([0.0], np.cumsum(chords))))
+            tangents = catmull_rom_tangents(points, np.concatenate(([0.0], chords.cumsum())))
             starts.append(points[:-1])
             ends.append(points[1:])
             out.append(tangents[:-1] * chords[:, None])
             into.append(tangents[1:] * chords[:, None])
             spans.append(chords)
         self.segments = np.array([len(points) - 1 for points in sets])  # (c,) per curve
-        self._first = np.concatenate(([0], np.cumsum(self.segments)[:-1]))
+        self._first = np.concatenate(([0], self.segments.cumsum()[:-1]))
         self._p0, self._p1 = np.concatenate(starts), np.concatenate(ends)
         self._m0, self._m1, self._h = np.concatenate(out), np.concatenate(into), np.concatenate(spans)
         # arc length, tabulated DENSITY times per segment
         n_seg = len(self._h)
         local = _DENSE_LOCAL
-        index = np.repeat(np.arange(n_seg), len(local))
+        index = np.arange(n_seg).repeat(len(local))
+        # (rows by take: numpy's fancy indexing of rows is several times slower)
         dense, _ = hermite_segments(
-            self._p0[index], self._p1[index], self._m0[index], self._m1[index], self._h[index], np.tile(local, n_seg)
+            *(a.take(index, axis=0) for a in (self._p0, self._p1, self._m0, self._m1, self._h)), np.tile(local, n_seg)
         )
-        steps = norm(np.diff(dense.reshape(n_seg, len(local), -1), axis=1), axis=-1)  # (segments, D)
-        within = np.concatenate((np.zeros((n_seg, 1)), np.cumsum(steps, axis=1)), axis=1)
-        curve = np.repeat(np.arange(len(sets)), self.segments)
-        before = np.cumsum(within[:, -1]) - within[:, -1]
+        dense = dense.reshape(n_seg, len(local), -1)
+        steps = norm(dense[:, 1:] - dense[:, :-1], axis=-1)  # (segments, D)
+        within = np.concatenate((np.zeros((n_seg, 1)), steps.cumsum(axis=1)), axis=1)
+        curve = np.arange(len(sets)).repeat(self.segments)
+        before = within[:, -1].cumsum() - within[:, -1]
         arc = (before - before[self._first][curve])[:, None] + within  # (segments, D + 1), from each curve's start
         self.lengths = arc[self._first + self.segments - 1, -1]
         # one monotone table for every curve: curve index + arc fraction -> segment index + local parameter
@@ -117,12 +120,13 @@ class SkeletonCurves:
         """(m,) arc-length fractions -> ((c, m, d) positions, (c, m, d) unit tangents) of every curve."""
         t = np.asarray(t, dtype=np.float64)
         c = len(self)
-        query = (np.arange(c)[:, None] + np.clip(t, 0.0, 1.0)[None, :] * (1.0 - 1e-12)).ravel()
+        query = (np.arange(c)[:, None] + t.clip(0.0, 1.0)[None, :] * (1.0 - 1e-12)).ravel()
         g = np.interp(query, self._key, self._parameter)
-        curve = np.repeat(np.arange(c), len(t))
-        segment = np.clip(np.floor(g).astype(np.intp), self._first[curve], (self._first + self.segments - 1)[curve])
+        curve = np.arange(c).repeat(len(t))
+        segment = np.floor(g).astype(np.intp).clip(self._first[curve], (self._first + self.segments - 1)[curve])
+        # (rows by take: numpy's fancy indexing of rows is several times slower)
         position, derivative = hermite_segments(
-            self._p0[segment], self._p1[segment], self._m0[segment], self._m1[segment], self._h[segment], g - segment
+            *(a.take(segment, axis=0) for a in (self._p0, self._p1, self._m0, self._m1, self._h)), g - segment
         )
         speed = norm(derivative, axis=1, keepdims=True)
         shape = (c, len(t), position.shape[1])

@@ -31,11 +31,13 @@ __all__ = ["SETTINGS", "RefinementSettings", "refine_boundaries", "refine_meshes
 def _widths(vb) -> np.ndarray:
     """(c,) each part's typical full width in a view (world units): the median over its samples, NaN where
     nothing was found."""
-    both = np.sort(vb.world().sum(axis=-1), axis=1)  # NaN sorts last
+    both = vb.world().sum(axis=-1)
+    both.sort(axis=1)  # NaN sorts last
     found = np.isfinite(both).sum(axis=1)
-    rows = np.arange(len(both))
-    low = both[rows, np.maximum((found - 1) // 2, 0)]
-    high = both[rows, np.maximum(found // 2, 0)]
+    # the middle values by flat index (fewer steps than indexing rows and columns)
+    row_starts = np.arange(0, both.size, both.shape[1])
+    low = both.ravel().take(row_starts + np.maximum((found - 1) // 2, 0))
+    high = both.ravel().take(row_starts + found // 2)
     return np.where(found > 0, 0.5 * (low + high), np.nan)
 
 

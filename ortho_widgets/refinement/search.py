@@ -114,7 +114,7 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
         dx, dy = d[..., :1] * sign, d[..., 1:] * sign
         found = _ink_labels(regions, (o[..., :1] + along * dx, o[..., 1:] + along * dy), (dx, dy))
         both = (found[..., 0] == found[..., 1]) & (found[..., 0] > 0)
-        rows, samples = np.nonzero(both)
+        rows, samples = both.nonzero()
         enclosed[rows, found[rows, samples, 0]] = False
         for row, p in enumerate(members):
             stray[p] = enclosed[row]
@@ -204,11 +204,12 @@ def pass_dips(
     begins, ends = ink.copy(), ink.copy()
     begins[:, 1:] &= ~ink[:, :-1]
     ends[:, :-1] &= ~ink[:, 1:]
-    rows = np.arange(len(ray))[:, None]
     begun = np.maximum.accumulate(np.where(begins, np.arange(ink.shape[1]), 0), axis=1)  # where each run began
-    centre = 0.5 * (along[rows, begun] + along)
-    crossed = np.cumsum(begins, axis=1)  # the dip's own line is the first
-    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & ~outside[rows, begun]
+    # as flat indices (fewer steps than indexing rows and columns)
+    begun += np.arange(0, along.size, along.shape[1])[:, None]
+    centre = 0.5 * (along.ravel().take(begun) + along)
+    crossed = begins.cumsum(axis=1)  # the dip's own line is the first
+    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & ~outside.ravel().take(begun)
     good &= (crossed >= 2) & (crossed <= settings.max_crossings + 1)
     found = good.any(axis=1)
     distance[ray[found]] = centre[found, good[found].argmax(axis=1)]
