@@ -285,14 +285,15 @@ def _with_context(doc, selected, context, cameras, skeletons, boundaries):
     )
     position = {part.name: i for i, part in enumerate(doc.parts)}
     parts = list(selected) + others
-    order = np.argsort([position[part.name] for part in parts], kind="stable")
+    order = np.array([position[part.name] for part in parts]).argsort(kind="stable")
     merged_boundaries, settled = {}, {}
     for view in VIEW_NAMES:
         merged_boundaries[view] = ViewBoundaries.concatenate([boundaries[view], kept_boundaries[view]]).take(order)
         final, final_source = kept_settled[view]
+        own = boundaries[view]
         settled[view] = (
-            np.concatenate((np.zeros_like(boundaries[view].distance), final))[order],
-            np.concatenate((np.zeros_like(boundaries[view].source), final_source))[order],
+            np.concatenate((np.zeros(own.distance.shape), final)).take(order, axis=0),
+            np.concatenate((np.zeros(own.source.shape, own.source.dtype), final_source)).take(order, axis=0),
         )
     merged = Skeletons.concatenate([skeletons, kept]).take(order)
     frozen = order >= len(selected)
@@ -411,7 +412,7 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
             skeletons.normals[index],
             skeletons.binormals[index],
             radii[index],
-            np.stack((e1[index], e2[index]), axis=1),
+            np.concatenate((e1[index], e2[index]), axis=1).reshape(-1, 2, 3),  # (np.stack: slower)
             {view: points[view][index] for view in VIEW_NAMES},
             {view: boundaries[view].source[index] for view in VIEW_NAMES},
             {view: boundaries[view].distance[index] for view in VIEW_NAMES},

@@ -189,7 +189,7 @@ def rotation_minimizing_frames(tangents: np.ndarray, first_normal: np.ndarray):
     c, s, _ = tangents.shape
     a, b = tangents[:, :-1], tangents[:, 1:]
     axis = cross(a, b)  # sin(angle) * unit axis
-    cos = np.sum(a * b, axis=-1)
+    cos = np.add.reduce(a * b, axis=-1)  # (np.sum's work without its wrapper)
     # the axis's skew matrix, its zeros in place (fewer steps than stacking nine components)
     skew = np.zeros((c, s - 1, 3, 3))
     skew[..., 0, 1], skew[..., 0, 2], skew[..., 1, 2] = -axis[..., 2], axis[..., 1], -axis[..., 0]
@@ -205,6 +205,6 @@ def rotation_minimizing_frames(tangents: np.ndarray, first_normal: np.ndarray):
     normals = transport @ first_normal[:, None, :, None]
     normals = normals[..., 0]
     # re-orthonormalise against round-off
-    normals -= np.sum(normals * tangents, axis=-1, keepdims=True) * tangents
+    normals -= np.add.reduce(normals * tangents, axis=-1, keepdims=True) * tangents
     normals /= norm(normals, axis=-1, keepdims=True)
     return normals, cross(tangents, normals)

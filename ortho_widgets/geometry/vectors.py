@@ -25,7 +25,7 @@ def cross(a, b) -> np.ndarray:
 
 def dot(a, b) -> np.ndarray:
     """(..., d) . (..., d) -> (...) dot products (broadcasting)."""
-    return np.sum(np.asarray(a) * np.asarray(b), axis=-1)
+    return np.add.reduce(np.asarray(a) * np.asarray(b), axis=-1)  # (np.sum's work without its wrapper)
 
 
 def norm(v, axis: int = -1, keepdims: bool = False) -> np.ndarray:
@@ -38,5 +38,5 @@ def norm(v, axis: int = -1, keepdims: bool = False) -> np.ndarray:
 def unit(v) -> np.ndarray:
     """(..., d) vectors scaled to unit length (zero vectors stay zero)."""
     v = np.asarray(v, dtype=np.float64)
-    norm = np.sqrt(np.sum(v * v, axis=-1, keepdims=True))
+    norm = np.sqrt(np.add.reduce(v * v, axis=-1, keepdims=True))  # (np.sum's work without its wrapper)
     return v / np.where(norm > 0, norm, 1.0)

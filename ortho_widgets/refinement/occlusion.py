@@ -94,18 +94,10 @@ class Silhouettes:
     @classmethod
     def concatenate(cls, pieces) -> Silhouettes:
         """The pieces' quadrilaterals, one after the other; the same object for the same pieces as in a
-        recent call (a frozen part's silhouette stays one object between edits)."""
+        recent call (a frozen part's silhouette stays one object between edits), and for none."""
         pieces = list(pieces)
         if not pieces:
-            return cls(
-                np.zeros((4, 0)),
-                np.zeros((4, 0)),
-                np.zeros((4, 0)),
-                np.zeros((2, 0)),
-                np.zeros((2, 0)),
-                np.zeros(0, np.intp),
-                np.zeros(0),
-            )
+            return _NONE
         if len(pieces) == 1:
             return pieces[0]
         key = tuple(map(id, pieces))
@@ -122,6 +114,16 @@ class Silhouettes:
         return len(self.part)
 
 
+#: no silhouette at all (shared: its arrays are empty)
+_NONE = Silhouettes(
+    np.zeros((4, 0)),
+    np.zeros((4, 0)),
+    np.zeros((4, 0)),
+    np.zeros((2, 0)),
+    np.zeros((2, 0)),
+    np.zeros(0, np.intp),
+    np.zeros(0),
+)
 #: recent concatenations: pieces' ids -> (joined silhouettes, pieces)
 _JOINED: dict[tuple, tuple] = {}
 

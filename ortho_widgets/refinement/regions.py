@@ -133,7 +133,7 @@ class RegionMap:
     def outside_share(self, origins) -> np.ndarray:
         """(c,) float: the share of each part's (c, s, 2) skeleton samples lying on the outside paper."""
         on_outside = self.paper_at(origins) == self.root
-        return np.count_nonzero(on_outside, axis=-1) / on_outside.shape[-1]  # as mean(), in fewer steps
+        return on_outside.sum(axis=-1) / on_outside.shape[-1]  # as mean(), in fewer steps
 
     def enclosed(self, region: np.ndarray) -> np.ndarray:
         """(c, n_ink) bool: the ink components inside each part's (c, n_paper) region (see the module)."""
