@@ -152,18 +152,22 @@ def robust_widths(distance) -> np.ndarray:
             side[~found] = np.interp(index[~found], index[found], side[found])
     if s >= _MEDIAN:
         half = _MEDIAN // 2
-        # (2, s - 2 half, _MEDIAN) windows (as_strided: sliding_window_view costs several times as much)
-        along, step = sides.strides
-        windows = np.lib.stride_tricks.as_strided(
-            sides, (2, s - 2 * half, _MEDIAN), (along, step, step), writeable=False
-        )
-        middle = np.partition(windows, half, axis=-1)[..., half]
+        middle = np.partition(sides.take(_windows(s), axis=1), half, axis=-1)[..., half]
         sides = np.empty_like(sides)  # (filled by slices: fewer steps than repeat and concatenate)
         sides[:, half:-half] = middle
         sides[:, :half], sides[:, -half:] = middle[:, :1], middle[:, -1:]
     # a ray that ran along a line (an arm leaving the torso parallel to the rays) measured no width: a
     # silhouette hides at most ``_WIDEST`` times its typical width
     return np.minimum(sides, _WIDEST * medians(sides)[:, None], out=sides)
+
+
+@lru_cache(maxsize=16)
+def _windows(s: int) -> np.ndarray:
+    """(s - 2 half, _MEDIAN) the sample indices of each running-median window of s samples (read-only:
+    shared; gathering by them costs less than np.lib.stride_tricks' views)."""
+    windows = np.arange(s - 2 * (_MEDIAN // 2))[:, None] + np.arange(_MEDIAN)
+    windows.setflags(write=False)
+    return windows
 
 
 _CACHE: dict[bytes, Silhouettes] = {}
