@@ -384,24 +384,29 @@ def refine_view(
     known_widths = np.where(np.isnan(other_widths), 0.0, other_widths)
     end_height = 0.5 * known_widths[:, None] * tilt * camera.pixels_per_unit
     silhouettes: dict[int, Silhouettes] = {}
+    # the frozen parts whose turn has come: their silhouettes are those of their settled boundaries (their
+    # rows take them all at once at the end: fewer steps than one row at a time)
+    settled_turns: set[int] = set()
 
     def silhouette(q: int) -> Silhouettes:
         if q not in silhouettes:
+            distance = settled[0][q] if q in settled_turns else vb.distance[q]
             silhouettes[q] = part_silhouette(
-                q, vb.origins[q], vb.directions[q], vb.distance[q], depth[q], end_height=end_height[q]
+                q, vb.origins[q], vb.directions[q], distance, depth[q], end_height=end_height[q]
             )
         return silhouettes[q]
 
     # nearest part first; a part with nothing to pass and no strokes keeps its first hits
     probes = {
-        p: np.column_stack((points[p][found], depth[p][found.nonzero()[0]]))
+        p: np.concatenate((points[p][found], depth[p].take(found.nonzero()[0])[:, None]), axis=1)
         for p in (~frozen).nonzero()[0]
         for found in [np.isfinite(vb.distance[p])]
     }
     first_stray = [not frozen[p] and stray[p][labels[p]].any() for p in range(c)]
-    for p in turn_order(depth):
-        if frozen[p]:
-            vb.distance[p], vb.source[p] = settled[0][p], settled[1][p]
+    is_frozen = frozen.tolist()
+    for p in turn_order(depth).tolist():
+        if is_frozen[p]:
+            settled_turns.add(p)
             silhouettes.pop(p, None)
             continue
         if not (
@@ -481,6 +486,8 @@ def refine_view(
         # (np.array_equal with equal_nan, without its wrapper's cost)
         if not ((before == after) | (np.isnan(before) & np.isnan(after))).all():
             silhouettes.pop(p, None)  # its silhouette changed: recomputed if it hides a later part
+    if settled_turns:
+        vb.distance[frozen], vb.source[frozen] = settled[0][frozen], settled[1][frozen]
 
     # what others read of each part, and where it reads them (for incremental updates)
     vb.contacts = [None] * c
@@ -547,9 +554,10 @@ def _march_part(
         ray = pending.nonzero()[0]
         if not ray.size:
             break
-        hits = ray_points(_rows(origins, ray), _rows(directions, ray), distance[ray])  # (x, y)
+        ray_directions = _rows(directions, ray)
+        hits = ray_points(_rows(origins, ray), ray_directions, distance[ray])  # (x, y)
         probes.append(stack_last((*hits, depth.take(ray))))
-        skip = stray[_ink_labels(regions, hits, (directions[ray, 0], directions[ray, 1]))]
+        skip = stray[_ink_labels(regions, hits, (ray_directions[:, 0], ray_directions[:, 1]))]
         hidden = np.zeros(len(ray), bool)
         if len(others):
             hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px, margin=margin)
