@@ -83,6 +83,10 @@ _AHEAD = np.arange(_LOOKAHEAD, dtype=np.float64)[None, :]
 #: column indices
 _CENTRE_OFFSETS = np.arange(-_NEAR - 1.0, _MAX_LINE + _NEAR, _FINE)[None, :]
 _COLUMNS = np.arange(_CENTRE_OFFSETS.shape[1])[None, :]
+#: (1, k) pixels across a ray read on either side of its start to tell a filled area from a line, and
+#: (1, 128) the steps of a filled run's march along a ray
+_ACROSS = tuple(sign * (_FINE * np.arange(1, int(_MAX_LINE / _FINE) + 1))[None, :] for sign in (1.0, -1.0))
+_RUN_STEPS = _FINE * np.arange(1, 129)[None, :]
 
 
 def ray_points(origins, directions, along) -> tuple[np.ndarray, np.ndarray]:
@@ -191,19 +195,18 @@ def _filled_runs(field: EdgeField, origins, directions, start, reach, window) ->
     across the ray, on either side, is then no wider than a line.
     """
     start = np.asarray(start, dtype=np.float64)
-    across = np.column_stack((-directions[:, 1], directions[:, 0]))
-    offsets = _FINE * np.arange(1, int(_MAX_LINE / _FINE) + 1)
     filled = np.ones(len(origins), bool)
-    start_x, start_y = ray_points(origins, directions, start)
-    for sign in (1.0, -1.0):
-        x, y = ray_points(np.column_stack((start_x, start_y)), across, sign * offsets[None, :])
+    # the points across each ray at its start, per coordinate (ray_points' arithmetic without stacking)
+    start_x, start_y = (a[:, None] for a in ray_points(origins, directions, start))
+    across_x, across_y = -directions[:, 1:], directions[:, :1]
+    for offsets in _ACROSS:
+        x, y = start_x + offsets * across_x, start_y + offsets * across_y
         inked, inside = _lookup(field.mask, x, y, window)
         filled &= (inked & inside).all(axis=1)
     run_end = start.copy()
-    steps = _FINE * np.arange(1, 129)
-    active = np.flatnonzero(filled)
+    active = filled.nonzero()[0]
     while active.size:  # 64 pixels of every unfinished ray per pass
-        along = run_end[active, None] + steps[None, :]
+        along = run_end[active, None] + _RUN_STEPS
         inked, inside = _lookup(field.mask, *ray_points(origins[active], directions[active], along), window[active])
         left = ~(inked & inside & (along <= reach[active, None]))
         ended = left.any(axis=1)

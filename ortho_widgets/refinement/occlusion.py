@@ -372,6 +372,8 @@ def twin_pairs(origins_a, widths_a, origins_b, widths_b, *, distance_px: float, 
     # index (or, for skeletons drawn the other way round, of the mirrored index): skeletons that run
     # together sample by sample (a symmetric pair seen from the side) are twins without the polyline test
     tested = twin.nonzero()[0]
+    if not tested.size:  # (most pairs: their ends lie apart)
+        return twin
     a, b = origins_a.take(tested, axis=0), origins_b.take(tested, axis=0)
     close = np.minimum(_squared(a - b).max(axis=-1), _squared(a - b[:, ::-1]).max(axis=-1)) <= limit
     for k in tested[~close]:
