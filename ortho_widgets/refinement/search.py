@@ -85,7 +85,8 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
 
     Parameters
     ----------
-    maps : c :class:`RegionMap` (parts sharing the view's edges share one object)
+    maps : c :class:`RegionMap` (parts sharing the view's edges share one object; None for a part not
+        ``among``)
     origins : (c, s, 2) float, skeleton pixels
     distance : (c, s, 2) float, first hits along +m and -m (pixels, NaN for none)
     directions : (c, s, 2) float, unit pixel directions of +m
@@ -346,11 +347,18 @@ def refine_view(
     end_on = medians(np.abs(tangents @ toward)) > _END_ON
     depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
-    additions = [[a.points for a in _in_view(getattr(part, "additions", None), view)] for part in parts]
-    caps = [[e.points for e in _in_view(getattr(part, "erosions", None), view)] for part in parts]
-
+    # strokes and region maps of the parts searched (a frozen part's are never read)
+    is_frozen = frozen.tolist()
+    additions = [
+        [] if done else [a.points for a in _in_view(getattr(part, "additions", None), view)]
+        for part, done in zip(parts, is_frozen, strict=True)
+    ]
+    caps = [
+        [] if done else [e.points for e in _in_view(getattr(part, "erosions", None), view)]
+        for part, done in zip(parts, is_frozen, strict=True)
+    ]
     fields = [field if e is None else e.field for e in edges]
-    maps = [region_map(f.mask) for f in fields]
+    maps = [None if done else region_map(f.mask) for f, done in zip(fields, is_frozen, strict=True)]
     stray, labels = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings, among=~frozen)
 
     warnings = []
@@ -403,7 +411,6 @@ def refine_view(
         for found in [np.isfinite(vb.distance[p])]
     }
     first_stray = [not frozen[p] and stray[p][labels[p]].any() for p in range(c)]
-    is_frozen = frozen.tolist()
     for p in turn_order(depth).tolist():
         if is_frozen[p]:
             settled_turns.add(p)
