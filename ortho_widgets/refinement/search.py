@@ -38,6 +38,7 @@ from ..base_mesh.boundaries import (
     pixel_values,
     ray_points,
 )
+from ..geometry.vectors import stack_last
 from .additions import apply_additions
 from .contacts import DEPTH_DECIMALS, ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
 from .marks import part_edges
@@ -84,7 +85,8 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
 
     Parameters
     ----------
-    maps : c :class:`RegionMap` (parts sharing the view's edges share one object)
+    maps : c :class:`RegionMap` (parts sharing the view's edges share one object; None for a part not
+        ``among``)
     origins : (c, s, 2) float, skeleton pixels
     distance : (c, s, 2) float, first hits along +m and -m (pixels, NaN for none)
     directions : (c, s, 2) float, unit pixel directions of +m
@@ -113,7 +115,7 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
         dx, dy = d[..., :1] * sign, d[..., 1:] * sign
         found = _ink_labels(regions, (o[..., :1] + along * dx, o[..., 1:] + along * dy), (dx, dy))
         both = (found[..., 0] == found[..., 1]) & (found[..., 0] > 0)
-        rows, samples = np.nonzero(both)
+        rows, samples = both.nonzero()
         enclosed[rows, found[rows, samples, 0]] = False
         for row, p in enumerate(members):
             stray[p] = enclosed[row]
@@ -203,14 +205,15 @@ def pass_dips(
     begins, ends = ink.copy(), ink.copy()
     begins[:, 1:] &= ~ink[:, :-1]
     ends[:, :-1] &= ~ink[:, 1:]
-    rows = np.arange(len(ray))[:, None]
     begun = np.maximum.accumulate(np.where(begins, np.arange(ink.shape[1]), 0), axis=1)  # where each run began
-    centre = 0.5 * (along[rows, begun] + along)
-    crossed = np.cumsum(begins, axis=1)  # the dip's own line is the first
-    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & ~outside[rows, begun]
+    # as flat indices (fewer steps than indexing rows and columns)
+    begun += np.arange(0, along.size, along.shape[1])[:, None]
+    centre = 0.5 * (along.ravel().take(begun) + along)
+    crossed = begins.cumsum(axis=1)  # the dip's own line is the first
+    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & ~outside.ravel().take(begun)
     good &= (crossed >= 2) & (crossed <= settings.max_crossings + 1)
     found = good.any(axis=1)
-    distance[ray[found]] = centre[found, np.argmax(good[found], axis=1)]
+    distance[ray[found]] = centre[found, good[found].argmax(axis=1)]
     return distance
 
 
@@ -245,7 +248,11 @@ def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: 
 def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
     """(c, 2 s, 2) origins and unit directions of every part's rays, +m and -m interleaved."""
     c, s = vb.origins.shape[:2]
-    return np.repeat(vb.origins, 2, axis=1), np.stack((vb.directions, -vb.directions), axis=2).reshape(c, 2 * s, 2)
+    # (filled by halves: fewer steps than np.stack)
+    directions = np.empty((c, s, 2, 2))
+    directions[:, :, 0] = vb.directions
+    np.negative(vb.directions, out=directions[:, :, 1])
+    return vb.origins.repeat(2, axis=1), directions.reshape(c, 2 * s, 2)
 
 
 def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, settings, *, frozen=None) -> list:
@@ -340,11 +347,18 @@ def refine_view(
     end_on = medians(np.abs(tangents @ toward)) > _END_ON
     depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
-    additions = [[a.points for a in _in_view(getattr(part, "additions", None), view)] for part in parts]
-    caps = [[e.points for e in _in_view(getattr(part, "erosions", None), view)] for part in parts]
-
+    # strokes and region maps of the parts searched (a frozen part's are never read)
+    is_frozen = frozen.tolist()
+    additions = [
+        [] if done else [a.points for a in _in_view(getattr(part, "additions", None), view)]
+        for part, done in zip(parts, is_frozen, strict=True)
+    ]
+    caps = [
+        [] if done else [e.points for e in _in_view(getattr(part, "erosions", None), view)]
+        for part, done in zip(parts, is_frozen, strict=True)
+    ]
     fields = [field if e is None else e.field for e in edges]
-    maps = [region_map(f.mask) for f in fields]
+    maps = [None if done else region_map(f.mask) for f, done in zip(fields, is_frozen, strict=True)]
     stray, labels = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings, among=~frozen)
 
     warnings = []
@@ -378,24 +392,28 @@ def refine_view(
     known_widths = np.where(np.isnan(other_widths), 0.0, other_widths)
     end_height = 0.5 * known_widths[:, None] * tilt * camera.pixels_per_unit
     silhouettes: dict[int, Silhouettes] = {}
+    # the frozen parts whose turn has come: their silhouettes are those of their settled boundaries (their
+    # rows take them all at once at the end: fewer steps than one row at a time)
+    settled_turns: set[int] = set()
 
     def silhouette(q: int) -> Silhouettes:
         if q not in silhouettes:
+            distance = settled[0][q] if q in settled_turns else vb.distance[q]
             silhouettes[q] = part_silhouette(
-                q, vb.origins[q], vb.directions[q], vb.distance[q], depth[q], end_height=end_height[q]
+                q, vb.origins[q], vb.directions[q], distance, depth[q], end_height=end_height[q]
             )
         return silhouettes[q]
 
     # nearest part first; a part with nothing to pass and no strokes keeps its first hits
     probes = {
-        p: np.column_stack((points[p][found], depth[p][found.nonzero()[0]]))
+        p: np.concatenate((points[p][found], depth[p].take(found.nonzero()[0])[:, None]), axis=1)
         for p in (~frozen).nonzero()[0]
         for found in [np.isfinite(vb.distance[p])]
     }
     first_stray = [not frozen[p] and stray[p][labels[p]].any() for p in range(c)]
-    for p in turn_order(depth):
-        if frozen[p]:
-            vb.distance[p], vb.source[p] = settled[0][p], settled[1][p]
+    for p in turn_order(depth).tolist():
+        if is_frozen[p]:
+            settled_turns.add(p)
             silhouettes.pop(p, None)
             continue
         if not (
@@ -414,7 +432,7 @@ def refine_view(
             rays_o[p],
             rays_d[p],
             vb.distance[p].reshape(-1).copy(),
-            np.repeat(depth[p], 2),
+            depth[p].repeat(2),
             others,
             doubles,
             settings,
@@ -442,7 +460,7 @@ def refine_view(
             hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
             on_cap = np.min([polyline_distance(hits, stroke) for stroke in caps[p]], axis=0)
             distance[on_cap <= settings.outline_tolerance_px] = np.nan
-        distance[np.repeat(capped[p], 2)] = np.nan
+        distance[capped[p].repeat(2)] = np.nan
         source = np.where(np.isfinite(distance), _EDGE, np.where(passed, _OCCLUDED, _INTERPOLATED))
         if edges[p] is not None:
             hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
@@ -453,7 +471,7 @@ def refine_view(
         if passed.any():
             # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
             covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=ROUND_OFF_PX, margin=margin)
-            span[np.repeat(covered_origin, 2)] = np.nan
+            span[covered_origin.repeat(2)] = np.nan
             vb.hidden[p] = np.where((source == _OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
         occluded = np.count_nonzero(source == _OCCLUDED) / source.size
         if occluded > 0.5:
@@ -471,8 +489,12 @@ def refine_view(
                 vb.source[p],
                 window=settings.addition_window,
             )
-        if not np.array_equal(before, vb.distance[p], equal_nan=True):
+        after = vb.distance[p]
+        # (np.array_equal with equal_nan, without its wrapper's cost)
+        if not ((before == after) | (np.isnan(before) & np.isnan(after))).all():
             silhouettes.pop(p, None)  # its silhouette changed: recomputed if it hides a later part
+    if settled_turns:
+        vb.distance[frozen], vb.source[frozen] = settled[0][frozen], settled[1][frozen]
 
     # what others read of each part, and where it reads them (for incremental updates)
     vb.contacts = [None] * c
@@ -539,9 +561,10 @@ def _march_part(
         ray = pending.nonzero()[0]
         if not ray.size:
             break
-        hits = ray_points(_rows(origins, ray), _rows(directions, ray), distance[ray])  # (x, y)
-        probes.append(np.column_stack((*hits, depth[ray])))
-        skip = stray[_ink_labels(regions, hits, (directions[ray, 0], directions[ray, 1]))]
+        ray_directions = _rows(directions, ray)
+        hits = ray_points(_rows(origins, ray), ray_directions, distance[ray])  # (x, y)
+        probes.append(stack_last((*hits, depth.take(ray))))
+        skip = stray[_ink_labels(regions, hits, (ray_directions[:, 0], ray_directions[:, 1]))]
         hidden = np.zeros(len(ray), bool)
         if len(others):
             hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px, margin=margin)
