@@ -103,3 +103,18 @@ def test_a_hit_is_covered_or_not_whatever_is_asked_with_it():
     alone = covered(beyond, sliver, tolerance=2.5)
     together = covered(np.concatenate((near_middle, beyond)), sliver, tolerance=2.5)
     assert not alone[0] and together.tolist() == [True, False]
+
+
+def test_a_ray_past_a_line_inside_its_part_stays_near_the_part():
+    """The penguin case with alignment strokes only: in the side view the far foot lies behind the near
+    one (twins), and its top line lies inside the body's paper, so it is a line inside the foot's region.
+    Its rays once passed it and ran on across the body to the head's outline, 411 px up (a slab from the
+    foot to the head); past such a line a ray now searches as far as past an occluder."""
+    from pathlib import Path
+
+    from ortho_widgets.document import Document
+
+    case = Path(__file__).resolve().parents[1] / "benchmarks" / "cases" / "penguin" / "doc.json"
+    result = reconstruct(Document.load(case))
+    near, far = (np.nanmax(result.geometry[name].distances["side"]) for name in ("foot_r", "foot_l"))
+    assert far <= 1.25 * near

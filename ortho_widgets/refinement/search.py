@@ -518,8 +518,8 @@ def _march_part(
     origins, directions : (r, 2) float, the part's rays; distance : (r,) float, their first hits
     depth : (r,) float, the depth of each ray's skeleton sample
     others : the silhouettes of the parts that may hide this one; doubles : those of its twins
-    estimate : pixels, the part's half width in the other view; the past-occluder search goes
-        ``settings.occluded_reach`` times as far as the part's visible distance around the sample on that
+    estimate : pixels, the part's half width in the other view; the search past an occluder or a stray line goes
+        ``settings.passed_reach`` times as far as the part's visible distance around the sample on that
         side (:func:`_continuation_reach`), or as this where nothing on that side is visible
 
     Returns
@@ -556,10 +556,10 @@ def _march_part(
         pending[:] = False
         if not go.size:
             break
-        if reach is None and hidden.any():
+        if reach is None:
             visible = np.isfinite(distance)
             visible[go] = False
-            reach = settings.occluded_reach * _continuation_reach(distance, visible, estimate)
+            reach = settings.passed_reach * _continuation_reach(distance, visible, estimate)
         occluded = ray[hidden & skip]
         passed[occluded] = True
         span[occluded, 0] = np.fmin(span[occluded, 0], distance[occluded])
@@ -569,7 +569,7 @@ def _march_part(
             break
         go_origins, go_directions = _rows(origins, go), _rows(directions, go)
         start = line_exits(field, go_origins, go_directions, distance[go]) + _PAST_INK
-        limit = np.where(passed[go], reach[go], diagonal) if reach is not None else diagonal
+        limit = reach[go]
         distance[go] = march_to_edges(field, go_origins, go_directions, limit, start)
         pending[go] = np.isfinite(distance[go])
     return distance, passed, span, np.concatenate(probes)

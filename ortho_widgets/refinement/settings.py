@@ -26,8 +26,8 @@ class RefinementSettings:
     twin_distance_px : two parts are twins in a view (left and right limbs seen from the side) when one's
         projected skeleton stays this close to the other's ...
     twin_width_ratio : ... and their widths in the other view differ by at most this factor
-    occluded_reach : past an occluder a ray searches at most this many times the part's visible
-        boundary distance around its sample on that side
+    passed_reach : past an occluder or a stray line (a line inside the part) a ray searches at most this
+        many times the part's visible boundary distance around its sample on that side
 
     dip_span : share of a part's samples over which each side's boundary profile is closed (grey-level
         closing along the skeleton): a narrowing shorter than that is a dip candidate, a longer one is kept
@@ -65,7 +65,7 @@ class RefinementSettings:
     depth_margin_px: float = 1.0
     twin_distance_px: float = 4.0
     twin_width_ratio: float = 1.3
-    occluded_reach: float = 1.5
+    passed_reach: float = 1.5
     dip_span: float = 0.5
     dip_ratio: float = 0.8
     dip_tolerance: float = 0.2
