@@ -126,14 +126,20 @@ def _continuation_reach(distance, visible, fallback: float) -> np.ndarray:
 
     Interpolated along the skeleton between the samples whose first hit was accepted (held constant past
     the first and last), so that a tapering part is judged by its width near the sample; a side with no
-    visible sample gets ``fallback``. ``distance`` (2 s,) interleaves the +m and -m rays; ``visible``
+    visible sample takes the other side's (a part seen end-on: its rays all start from one point), and
+    with none on either side ``fallback``. ``distance`` (2 s,) interleaves the +m and -m rays; ``visible``
     (2 s,) marks the accepted first hits.
     """
-    reach = np.empty(len(distance))
     index = np.arange(len(distance) // 2)
+    sides = [
+        np.interp(index, index[seen], distance[side::2][seen]) if seen.any() else None
+        for side in (0, 1)
+        for seen in [visible[side::2]]
+    ]
+    reach = np.empty(len(distance))
     for side in (0, 1):
-        seen = visible[side::2]
-        reach[side::2] = np.interp(index, index[seen], distance[side::2][seen]) if seen.any() else fallback
+        own = sides[side] if sides[side] is not None else sides[1 - side]
+        reach[side::2] = fallback if own is None else own
     return reach
 
 
