@@ -128,14 +128,20 @@ def _continuation_reach(distance, visible, fallback: float) -> np.ndarray:
 
     Interpolated along the skeleton between the samples whose first hit was accepted (held constant past
     the first and last), so that a tapering part is judged by its width near the sample; a side with no
-    visible sample gets ``fallback``. ``distance`` (2 s,) interleaves the +m and -m rays; ``visible``
+    visible sample takes the other side's (a part seen end-on: its rays all start from one point), and
+    with none on either side ``fallback``. ``distance`` (2 s,) interleaves the +m and -m rays; ``visible``
     (2 s,) marks the accepted first hits.
     """
-    reach = np.empty(len(distance))
     index = np.arange(len(distance) // 2)
+    sides = [
+        np.interp(index, index[seen], distance[side::2][seen]) if seen.any() else None
+        for side in (0, 1)
+        for seen in [visible[side::2]]
+    ]
+    reach = np.empty(len(distance))
     for side in (0, 1):
-        seen = visible[side::2]
-        reach[side::2] = np.interp(index, index[seen], distance[side::2][seen]) if seen.any() else fallback
+        own = sides[side] if sides[side] is not None else sides[1 - side]
+        reach[side::2] = fallback if own is None else own
     return reach
 
 
@@ -540,8 +546,8 @@ def _march_part(
     origins, directions : (r, 2) float, the part's rays; distance : (r,) float, their first hits
     depth : (r,) float, the depth of each ray's skeleton sample
     others : the silhouettes of the parts that may hide this one; doubles : those of its twins
-    estimate : pixels, the part's half width in the other view; the past-occluder search goes
-        ``settings.occluded_reach`` times as far as the part's visible distance around the sample on that
+    estimate : pixels, the part's half width in the other view; the search past an occluder or a stray line goes
+        ``settings.passed_reach`` times as far as the part's visible distance around the sample on that
         side (:func:`_continuation_reach`), or as this where nothing on that side is visible
 
     Returns
@@ -579,10 +585,10 @@ def _march_part(
         pending[:] = False
         if not go.size:
             break
-        if reach is None and hidden.any():
+        if reach is None:
             visible = np.isfinite(distance)
             visible[go] = False
-            reach = settings.occluded_reach * _continuation_reach(distance, visible, estimate)
+            reach = settings.passed_reach * _continuation_reach(distance, visible, estimate)
         occluded = ray[hidden & skip]
         passed[occluded] = True
         span[occluded, 0] = np.fmin(span[occluded, 0], distance[occluded])
@@ -592,7 +598,7 @@ def _march_part(
             break
         go_origins, go_directions = _rows(origins, go), _rows(directions, go)
         start = line_exits(field, go_origins, go_directions, distance[go]) + _PAST_INK
-        limit = np.where(passed[go], reach[go], diagonal) if reach is not None else diagonal
+        limit = reach[go]
         distance[go] = march_to_edges(field, go_origins, go_directions, limit, start)
         pending[go] = np.isfinite(distance[go])
     return distance, passed, span, np.concatenate(probes)
