@@ -28,6 +28,8 @@ TARGET_MS = 5.0
 #: the model's own share of an update (checks, history, which parts to re-run, the merged mesh)
 OVERHEAD_TARGET_MS = 1.0
 MOVES = 31
+#: each model's moves are made in this many rounds (the figures pool them)
+ROUNDS = 3
 #: (px) each move goes this much past the last: every state is new, so no cache of an earlier state answers
 DRIFT_PX = 1e-3
 WARMUP = 2
@@ -104,10 +106,12 @@ def main() -> None:
     resolution = Resolution()
     doc = sample_document()
     names = doc.part_names
-    results = {}
-    for mode, options in MODES.items():
-        model = Model(doc, **options)
-        results[mode] = {name: moves(model, name, MOVES) for name in names}
+    models = {mode: Model(doc, **options) for mode, options in MODES.items()}
+    results = {mode: {name: [] for name in names} for mode in MODES}
+    for _ in range(ROUNDS):  # rounds interleave the models, so that a busy spell of the machine hits all alike
+        for mode, model in models.items():
+            for name in names:
+                results[mode][name] += moves(model, name, MOVES)
     revisits = [f for name in names for f in moves(Model(doc), name, MOVES, drift=0.0)]
     drag = drag_step_ms(Model(doc), "arm_r")
     wire = bytes_per_update(doc, names)
@@ -119,7 +123,8 @@ def main() -> None:
         f"560 x 560 drawings) at the default resolution ({resolution.samples} sections x {resolution.ring} "
         f"vertices per part). Each part in turn has its middle key point moved by one pixel, {MOVES} times "
         f"(`Model.move_point`, epipolar lock on), back and forth and {DRIFT_PX:g} px further each time, so that "
-        "every move reaches a state the model has not seen; figures are medians over all parts' moves. *update* is "
+        f"every move reaches a state the model has not seen; {ROUNDS} rounds, the models taking turns; figures are "
+        "medians over all parts' moves. *update* is "
         "`Model.last_update_ms` (from the call to the new meshes, before observers run), *reconstruction* "
         "the `reconstruct()` calls inside it, *model* the rest (checks, history, which parts to re-run, the "
         "merged mesh).",

@@ -75,7 +75,8 @@ def turn_order(depth, *, index=None) -> np.ndarray:
     their depths differ by round-off (a part reconstructed alone, the others from context).
     """
     depth = np.asarray(depth, dtype=np.float64)
-    mean = depth.mean(axis=1) if depth.ndim == 2 else depth
+    # the mean as ndarray.mean computes it (a sum, then a division), without its wrapper
+    mean = np.add.reduce(depth, axis=1) / depth.shape[1] if depth.ndim == 2 else depth
     index = np.arange(len(mean)) if index is None else np.asarray(index)
     return np.lexsort((index, _turn_depth(mean)))
 
@@ -90,7 +91,7 @@ def turns_before(mean, index, other_mean, other_index: float) -> np.ndarray:
 
 def _turn_depth(mean):
     """The primary key of :func:`turn_order` (smaller goes first): minus the rounded mean depth."""
-    return -np.round(mean, DEPTH_DECIMALS)
+    return -np.asarray(mean).round(DEPTH_DECIMALS)
 
 
 def occluder_matrix(lo, hi, depth_low, depth_high, twin, *, tolerance: float, margin: float) -> np.ndarray:
