@@ -109,7 +109,8 @@ class Model(HasTraits):
     parts = _Same(dict, read_only=True)
     #: (dict) part name -> :class:`~ortho_widgets.reconstruct.PartGeometry` (skeleton, radii, boundaries)
     geometry = _Same(dict, read_only=True)
-    #: (trimesh.Trimesh) all parts in one mesh; reassigned once per settled change of :attr:`parts`
+    #: (trimesh.Trimesh) all parts in one mesh; reassigned once per settled change of :attr:`parts` (its faces
+    #: array is read-only: merges with the same faces share it; copy the mesh to edit it in place)
     mesh = _Same(trimesh.Trimesh, read_only=True)
     #: (str or None) the selected part's name
     selection = Unicode(None, allow_none=True)
