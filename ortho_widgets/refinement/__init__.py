@@ -22,7 +22,7 @@ import numpy as np
 from ..geometry.cameras import VIEW_NAMES
 from .erosion import cap_samples, erode_caps
 from .fit import contour_residuals, fit_radii
-from .search import first_hits, refine_view
+from .search import first_hits, part_rays, refine_view
 from .settings import SETTINGS, RefinementSettings
 
 __all__ = ["SETTINGS", "RefinementSettings", "refine_boundaries", "refine_meshes", "refine_sections"]
@@ -62,8 +62,10 @@ def refine_boundaries(
     and are not searched again.
     """
     frozen = np.zeros(len(parts), bool) if frozen is None else np.asarray(frozen, bool)
+    rays = {view: part_rays(boundaries[view]) for view in VIEW_NAMES}
     edges = {
-        view: first_hits(view, fields[view], parts, boundaries[view], settings, frozen=frozen) for view in VIEW_NAMES
+        view: first_hits(view, fields[view], parts, boundaries[view], settings, frozen=frozen, rays=rays[view])
+        for view in VIEW_NAMES
     }
     for view in VIEW_NAMES:
         boundaries[view].first = boundaries[view].distance.copy()
@@ -89,6 +91,7 @@ def refine_boundaries(
             edges=edges[view],
             frozen=frozen,
             settled=None if settled is None else settled[view],
+            rays=rays[view],
         )
     return warnings
 

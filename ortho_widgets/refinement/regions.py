@@ -119,9 +119,11 @@ class RegionMap:
         -------
         region : (c, n_paper) bool
         """
-        origins = np.asarray(origins, dtype=np.float64)
-        c, s = origins.shape[:2]
-        labels = self.paper_at(origins)
+        return self.regions_of(self.paper_at(np.asarray(origins, dtype=np.float64)), share=share, min_seeds=min_seeds)
+
+    def regions_of(self, labels, *, share: float, min_seeds: int) -> np.ndarray:
+        """:meth:`part_regions` from the (c, s) paper labels of the parts' skeleton samples (:meth:`paper_at`)."""
+        c, s = labels.shape
         counts = np.bincount(
             (np.arange(c)[:, None] * self.n_paper + labels).ravel(), minlength=c * self.n_paper
         ).reshape(c, self.n_paper)
@@ -129,11 +131,6 @@ class RegionMap:
         region[:, 0] = False
         region[:, self.root] = False
         return region
-
-    def outside_share(self, origins) -> np.ndarray:
-        """(c,) float: the share of each part's (c, s, 2) skeleton samples lying on the outside paper."""
-        on_outside = self.paper_at(origins) == self.root
-        return on_outside.sum(axis=-1) / on_outside.shape[-1]  # as mean(), in fewer steps
 
     def enclosed(self, region: np.ndarray) -> np.ndarray:
         """(c, n_ink) bool: the ink components inside each part's (c, n_paper) region (see the module)."""

@@ -96,10 +96,13 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
     -------
     stray : list of c (n_ink,) bool arrays, per ink label
     labels : (c, s, 2) int, the ink label of each first hit (0: none)
+    outside : (c,) float, the share of each part's skeleton samples on the paper outside the drawing (0
+        for a part not ``among``; read from the same labels as the regions)
     """
     c, s = origins.shape[:2]
     stray = [None] * c
     labels = np.zeros((c, s, 2), np.int64)
+    outside = np.zeros(c)
     groups: dict[int, list[int]] = {}
     for p, regions in enumerate(maps):
         if among is None or among[p]:
@@ -108,7 +111,9 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
     for members in groups.values():
         regions = maps[members[0]]
         o, d, along = (_rows(a, members) for a in (origins, directions, distance))
-        region = regions.part_regions(o, share=settings.region_share, min_seeds=settings.region_min_seeds)
+        paper = regions.paper_at(o)
+        region = regions.regions_of(paper, share=settings.region_share, min_seeds=settings.region_min_seeds)
+        on_outside = (paper == regions.root).sum(axis=-1) / s
         enclosed = regions.enclosed(region)
         # a line the part's rays meet on both sides of one sample surrounds the skeleton: an outline
         # ((k, s, 2) arrays per coordinate: numpy loops slowly over a trailing axis of length 2)
@@ -120,7 +125,8 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
         for row, p in enumerate(members):
             stray[p] = enclosed[row]
             labels[p] = found[row]
-    return stray, labels
+            outside[p] = on_outside[row]
+    return stray, labels, outside
 
 
 def _continuation_reach(distance, visible, fallback: float) -> np.ndarray:
@@ -251,8 +257,9 @@ def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: 
         ).reshape(len(members), s, 2)
 
 
-def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
-    """(c, 2 s, 2) origins and unit directions of every part's rays, +m and -m interleaved."""
+def part_rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
+    """(c, 2 s, 2) origins and unit directions of every part's rays in a view, +m and -m interleaved (made
+    once per view: :func:`first_hits` and :func:`refine_view` take them)."""
     c, s = vb.origins.shape[:2]
     # (filled by halves: fewer steps than np.stack)
     directions = np.empty((c, s, 2, 2))
@@ -261,11 +268,14 @@ def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
     return vb.origins.repeat(2, axis=1), directions.reshape(c, 2 * s, 2)
 
 
-def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, settings, *, frozen=None) -> list:
+def first_hits(
+    view: str, field: EdgeField, parts, boundaries: ViewBoundaries, settings, *, frozen=None, rays=None
+) -> list:
     """Steps 1 and 2 of the module, for each part not ``frozen``: its first hits on its own edges.
 
     A part with marks in the view searches (Eq. 3) its own copy of the edges; then every part's short
-    dips are passed (:func:`pass_all_dips`). ``boundaries.distance`` is updated in place. These hits
+    dips are passed (:func:`pass_all_dips`). ``boundaries.distance`` is updated in place. ``rays``:
+    :func:`part_rays` of ``boundaries``, if already made. These hits
     depend on the part alone: they are what other parts' refinement reads of it before its turn.
     Returns c :class:`~ortho_widgets.refinement.marks.PartEdges` or None (no marks, or ``frozen``).
     """
@@ -275,7 +285,7 @@ def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, s
     own = (~frozen).nonzero()[0]
     if not own.size:
         return edges
-    rays_o, rays_d = _rays(boundaries)
+    rays_o, rays_d = part_rays(boundaries) if rays is None else rays
     diagonal = float(np.hypot(*field.shape))
     for p in own:
         marks = _in_view(getattr(parts[p], "marks", None), view)
@@ -312,6 +322,7 @@ def refine_view(
     edges=None,
     frozen=None,
     settled=None,
+    rays=None,
 ) -> list:
     """Refine the boundaries of every part in one view, in place (steps 2 to 4 of the module).
 
@@ -344,7 +355,7 @@ def refine_view(
     edges = [None] * c if edges is None else edges
     vb.hidden = np.full((c, s, 2, 2), np.nan)
     diagonal = float(np.hypot(*field.shape))
-    rays_o, rays_d = _rays(vb)
+    rays_o, rays_d = part_rays(vb) if rays is None else rays
     toward = camera.toward
     # rounded, so that parts moved by whole pixels (one depth margin apart) compare alike in any batch
     depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s).round(DEPTH_DECIMALS)
@@ -365,12 +376,9 @@ def refine_view(
     ]
     fields = [field if e is None else e.field for e in edges]
     maps = [None if done else region_map(f.mask) for f, done in zip(fields, is_frozen, strict=True)]
-    stray, labels = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings, among=~frozen)
+    stray, labels, outside = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings, among=~frozen)
 
     warnings = []
-    outside = np.zeros(c)
-    for p in (~frozen).nonzero()[0]:  # a part with marks: its own map
-        outside[p] = maps[p].outside_share(vb.origins[p : p + 1])[0]
     for p in ((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))).nonzero()[0]:
         warnings.append(
             f"part {parts[p].name!r}: in the {view} view its skeleton lies mostly outside any closed outline, "
