@@ -87,6 +87,8 @@ _COLUMNS = np.arange(_CENTRE_OFFSETS.shape[1])[None, :]
 #: (1, 128) the steps of a filled run's march along a ray
 _ACROSS = tuple(sign * (_FINE * np.arange(1, int(_MAX_LINE / _FINE) + 1))[None, :] for sign in (1.0, -1.0))
 _RUN_STEPS = _FINE * np.arange(1, 129)[None, :]
+#: (1, k) where :func:`line_exits` reads a line's ink past a point on it (pixels from there)
+_EXIT_OFFSETS = np.arange(0.0, _MAX_LINE + 1.0 + _FINE, _FINE)[None, :]
 
 
 def ray_points(origins, directions, along) -> tuple[np.ndarray, np.ndarray]:
@@ -269,12 +271,13 @@ def line_exits(field: EdgeField, origins, directions, along) -> np.ndarray:
     """
     origins = np.asarray(origins, dtype=np.float64)
     directions = np.asarray(directions, dtype=np.float64)
-    offsets = np.arange(0.0, _MAX_LINE + 1.0 + _FINE, _FINE)
-    distance = np.asarray(along, dtype=np.float64)[:, None] + offsets[None, :]
+    distance = np.asarray(along, dtype=np.float64)[:, None] + _EXIT_OFFSETS
     inked, inside = _lookup(field.mask, *ray_points(origins, directions, distance))
     off = ~(inked & inside)
-    first = np.where(off.any(axis=1), off.argmax(axis=1), len(offsets) - 1)
-    return distance[np.arange(len(distance)), first]
+    first = np.where(off.any(axis=1), off.argmax(axis=1), _EXIT_OFFSETS.shape[1] - 1)
+    # (flat indices: fewer steps than indexing rows and columns)
+    first += np.arange(0, distance.size, distance.shape[1])
+    return distance.ravel().take(first)
 
 
 def ray_polyline_hits(origins, directions, polyline) -> np.ndarray:

@@ -442,6 +442,7 @@ def refine_view(
             fields[p],
             maps[p],
             stray[p],
+            labels[p].reshape(-1),
             None if edges[p] is None else edges[p].marked,
             rays_o[p],
             rays_d[p],
@@ -532,6 +533,7 @@ def _march_part(
     field,
     regions,
     stray,
+    first_labels,
     marked,
     origins,
     directions,
@@ -551,6 +553,7 @@ def _march_part(
     ----------
     field, regions, stray, marked : the part's edges, their :class:`RegionMap`, its stray-line flags per ink
         label and its edge-mark pixels (or None)
+    first_labels : (r,) int, the ink labels of the first hits (:func:`stray_lines` read them already)
     origins, directions : (r, 2) float, the part's rays; distance : (r,) float, their first hits
     depth : (r,) float, the depth of each ray's skeleton sample
     others : the silhouettes of the parts that may hide this one; doubles : those of its twins
@@ -578,7 +581,11 @@ def _march_part(
         ray_directions = _rows(directions, ray)
         hits = ray_points(_rows(origins, ray), ray_directions, distance[ray])  # (x, y)
         probes.append(stack_last((*hits, depth.take(ray))))
-        skip = stray[_ink_labels(regions, hits, (ray_directions[:, 0], ray_directions[:, 1]))]
+        if crossing == 0:
+            ink = first_labels.take(ray)
+        else:
+            ink = _ink_labels(regions, hits, (ray_directions[:, 0], ray_directions[:, 1]))
+        skip = stray[ink]
         hidden = np.zeros(len(ray), bool)
         if len(others):
             hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px, margin=margin)
