@@ -319,21 +319,23 @@ def _group_pairs(x, y, lo, hi, hit_group, quad_group) -> tuple[np.ndarray, np.nd
     near_lo, near_hi = group_lo.take(group, axis=1), group_hi.take(group, axis=1)
     near = ((x >= near_lo[0]) & (x <= near_hi[0]) & (y >= near_lo[1]) & (y <= near_hi[1])).nonzero()[0]
     near = near[hit_group[near] < groups]
-    pair_hit, pair_quad = _box_pairs(x[near], y[near], lo, hi)
-    same = hit_group[near[pair_hit]] == quad_group[pair_quad]
-    return near[pair_hit[same]], pair_quad[same]
+    pair_hit, pair_quad = _box_pairs(x[near], y[near], lo, hi, hit_group[near], quad_group)
+    return near[pair_hit], pair_quad
 
 
-def _box_pairs(x, y, lo, hi) -> tuple[np.ndarray, np.ndarray]:
+def _box_pairs(x, y, lo, hi, hit_group=None, quad_group=None) -> tuple[np.ndarray, np.ndarray]:
     """The (hit, box) index pairs, each (k,) int in flat order, of the (r,) points ``x``, ``y`` inside the
-    m boxes ``lo`` to ``hi`` ((2, m) corners).
+    m boxes ``lo`` to ``hi`` ((2, m) corners), and of the same group when given ((r,) and (m,) int).
 
-    y is tested first on the whole (r, m) matrix and x on the pairs that pass: a part's quadrilaterals
-    are mostly short in y (limbs and trunks run down the drawing), so few pass. Where more than a quarter
-    do (a part lying across), x is tested on the whole matrix as well.
+    y (and the group) is tested first on the whole (r, m) matrix and x on the pairs that pass: a part's
+    quadrilaterals are mostly short in y (limbs and trunks run down the drawing), so few pass. Where more
+    than a quarter do (a part lying across), x is tested on the whole matrix as well.
     """
     column = y[:, None]
     near = (column >= lo[1]) & (column <= hi[1])
+    if hit_group is not None:
+        # (with y: most of the pairs in y are of other groups, and each listed pair costs more)
+        near &= hit_group[:, None] == quad_group
     # (flat indices: nonzero of a 2-D mask costs several times as much)
     pair = near.ravel().nonzero()[0]
     if 4 * len(pair) > near.size:

@@ -207,22 +207,24 @@ def pass_dips(
         ray = ray[~(on_mark & inside)]
     if not ray.size:
         return distance
-    target = profile[ray]
+    target, hit = profile.take(ray), distance.take(ray)
     limit = (1.0 + settings.dip_tolerance) * target + _PAST_INK
     # read from the dip's own line (the first run of ink) to the limit
-    along = distance[ray, None] + np.arange(0.0, float((limit - distance[ray]).max()) + _STEP, _STEP)[None, :]
+    along = hit[:, None] + np.arange(0.0, float((limit - hit).max()) + _STEP, _STEP)[None, :]
     ink, paper = regions.labels_at(ray_points(_rows(origins, ray), _rows(directions, ray), along))
     ink = (ink > 0) & (along <= limit[:, None])
-    outside = np.logical_or.accumulate(paper == regions.root, axis=1)
-    begins, ends = ink.copy(), ink.copy()
-    begins[:, 1:] &= ~ink[:, :-1]
-    ends[:, :-1] &= ~ink[:, 1:]
+    # (the paper before the ray first reaches the outside: one negation fewer than its complement)
+    drawing = np.logical_and.accumulate(paper != regions.root, axis=1)
+    off_ink = ~ink  # (made once for both shifts)
+    begins, ends = ink.copy(), ink  # (ink's values are not read again)
+    begins[:, 1:] &= off_ink[:, :-1]
+    ends[:, :-1] &= off_ink[:, 1:]
     begun = np.maximum.accumulate(np.where(begins, np.arange(ink.shape[1]), 0), axis=1)  # where each run began
     # as flat indices (fewer steps than indexing rows and columns)
     begun += np.arange(0, along.size, along.shape[1])[:, None]
     centre = 0.5 * (along.ravel().take(begun) + along)
     crossed = begins.cumsum(axis=1)  # the dip's own line is the first
-    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & ~outside.ravel().take(begun)
+    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & drawing.ravel().take(begun)
     good &= (crossed >= 2) & (crossed <= settings.max_crossings + 1)
     found = good.any(axis=1)
     distance[ray[found]] = centre[found, good[found].argmax(axis=1)]
