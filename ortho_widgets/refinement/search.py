@@ -364,7 +364,8 @@ def refine_view(
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
     end_on = medians(np.abs(tangents @ toward)) > _END_ON
-    depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
+    if end_on.any():  # (mostly none: three steps saved)
+        depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
     # strokes and region maps of the parts searched (a frozen part's are never read)
     is_frozen = frozen.tolist()
@@ -381,7 +382,9 @@ def refine_view(
     stray, labels, outside = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings, among=~frozen)
 
     warnings = []
-    for p in ((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))).nonzero()[0]:
+    for p in (outside >= 0.5).nonzero()[0]:  # (rarely any: a part's hits are looked at only then)
+        if not np.isfinite(vb.distance[p]).any():
+            continue
         warnings.append(
             f"part {parts[p].name!r}: in the {view} view its skeleton lies mostly outside any closed outline, "
             "so lines inside it are not told apart from its outline (close the outline with an edge mark)"
@@ -426,7 +429,7 @@ def refine_view(
         for p in (~frozen).nonzero()[0]
         for found in [np.isfinite(vb.distance[p])]
     }
-    first_stray = [not frozen[p] and stray[p][labels[p]].any() for p in range(c)]
+    first_stray = [not is_frozen[p] and stray[p][labels[p]].any() for p in range(c)]
     for p in turn_order(depth).tolist():
         if is_frozen[p]:
             settled_turns.add(p)
