@@ -96,10 +96,13 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
     -------
     stray : list of c (n_ink,) bool arrays, per ink label
     labels : (c, s, 2) int, the ink label of each first hit (0: none)
+    outside : (c,) float, the share of each part's skeleton samples on the paper outside the drawing (0
+        for a part not ``among``; read from the same labels as the regions)
     """
     c, s = origins.shape[:2]
     stray = [None] * c
     labels = np.zeros((c, s, 2), np.int64)
+    outside = np.zeros(c)
     groups: dict[int, list[int]] = {}
     for p, regions in enumerate(maps):
         if among is None or among[p]:
@@ -108,7 +111,9 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
     for members in groups.values():
         regions = maps[members[0]]
         o, d, along = (_rows(a, members) for a in (origins, directions, distance))
-        region = regions.part_regions(o, share=settings.region_share, min_seeds=settings.region_min_seeds)
+        paper = regions.paper_at(o)
+        region = regions.regions_of(paper, share=settings.region_share, min_seeds=settings.region_min_seeds)
+        on_outside = (paper == regions.root).sum(axis=-1) / s
         enclosed = regions.enclosed(region)
         # a line the part's rays meet on both sides of one sample surrounds the skeleton: an outline
         # ((k, s, 2) arrays per coordinate: numpy loops slowly over a trailing axis of length 2)
@@ -120,7 +125,8 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
         for row, p in enumerate(members):
             stray[p] = enclosed[row]
             labels[p] = found[row]
-    return stray, labels
+            outside[p] = on_outside[row]
+    return stray, labels, outside
 
 
 def _continuation_reach(distance, visible, fallback: float) -> np.ndarray:
@@ -201,22 +207,24 @@ def pass_dips(
         ray = ray[~(on_mark & inside)]
     if not ray.size:
         return distance
-    target = profile[ray]
+    target, hit = profile.take(ray), distance.take(ray)
     limit = (1.0 + settings.dip_tolerance) * target + _PAST_INK
     # read from the dip's own line (the first run of ink) to the limit
-    along = distance[ray, None] + np.arange(0.0, float((limit - distance[ray]).max()) + _STEP, _STEP)[None, :]
+    along = hit[:, None] + np.arange(0.0, float((limit - hit).max()) + _STEP, _STEP)[None, :]
     ink, paper = regions.labels_at(ray_points(_rows(origins, ray), _rows(directions, ray), along))
     ink = (ink > 0) & (along <= limit[:, None])
-    outside = np.logical_or.accumulate(paper == regions.root, axis=1)
-    begins, ends = ink.copy(), ink.copy()
-    begins[:, 1:] &= ~ink[:, :-1]
-    ends[:, :-1] &= ~ink[:, 1:]
+    # (the paper before the ray first reaches the outside: one negation fewer than its complement)
+    drawing = np.logical_and.accumulate(paper != regions.root, axis=1)
+    off_ink = ~ink  # (made once for both shifts)
+    begins, ends = ink.copy(), ink  # (ink's values are not read again)
+    begins[:, 1:] &= off_ink[:, :-1]
+    ends[:, :-1] &= off_ink[:, 1:]
     begun = np.maximum.accumulate(np.where(begins, np.arange(ink.shape[1]), 0), axis=1)  # where each run began
     # as flat indices (fewer steps than indexing rows and columns)
     begun += np.arange(0, along.size, along.shape[1])[:, None]
     centre = 0.5 * (along.ravel().take(begun) + along)
     crossed = begins.cumsum(axis=1)  # the dip's own line is the first
-    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & ~outside.ravel().take(begun)
+    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & drawing.ravel().take(begun)
     good &= (crossed >= 2) & (crossed <= settings.max_crossings + 1)
     found = good.any(axis=1)
     distance[ray[found]] = centre[found, good[found].argmax(axis=1)]
@@ -251,8 +259,9 @@ def pass_all_dips(fields, maps, edges, origins, directions, distance, settings: 
         ).reshape(len(members), s, 2)
 
 
-def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
-    """(c, 2 s, 2) origins and unit directions of every part's rays, +m and -m interleaved."""
+def part_rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
+    """(c, 2 s, 2) origins and unit directions of every part's rays in a view, +m and -m interleaved (made
+    once per view: :func:`first_hits` and :func:`refine_view` take them)."""
     c, s = vb.origins.shape[:2]
     # (filled by halves: fewer steps than np.stack)
     directions = np.empty((c, s, 2, 2))
@@ -261,11 +270,14 @@ def _rays(vb: ViewBoundaries) -> tuple[np.ndarray, np.ndarray]:
     return vb.origins.repeat(2, axis=1), directions.reshape(c, 2 * s, 2)
 
 
-def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, settings, *, frozen=None) -> list:
+def first_hits(
+    view: str, field: EdgeField, parts, boundaries: ViewBoundaries, settings, *, frozen=None, rays=None
+) -> list:
     """Steps 1 and 2 of the module, for each part not ``frozen``: its first hits on its own edges.
 
     A part with marks in the view searches (Eq. 3) its own copy of the edges; then every part's short
-    dips are passed (:func:`pass_all_dips`). ``boundaries.distance`` is updated in place. These hits
+    dips are passed (:func:`pass_all_dips`). ``boundaries.distance`` is updated in place. ``rays``:
+    :func:`part_rays` of ``boundaries``, if already made. These hits
     depend on the part alone: they are what other parts' refinement reads of it before its turn.
     Returns c :class:`~ortho_widgets.refinement.marks.PartEdges` or None (no marks, or ``frozen``).
     """
@@ -275,7 +287,7 @@ def first_hits(view: str, field: EdgeField, parts, boundaries: ViewBoundaries, s
     own = (~frozen).nonzero()[0]
     if not own.size:
         return edges
-    rays_o, rays_d = _rays(boundaries)
+    rays_o, rays_d = part_rays(boundaries) if rays is None else rays
     diagonal = float(np.hypot(*field.shape))
     for p in own:
         marks = _in_view(getattr(parts[p], "marks", None), view)
@@ -312,6 +324,7 @@ def refine_view(
     edges=None,
     frozen=None,
     settled=None,
+    rays=None,
 ) -> list:
     """Refine the boundaries of every part in one view, in place (steps 2 to 4 of the module).
 
@@ -344,14 +357,15 @@ def refine_view(
     edges = [None] * c if edges is None else edges
     vb.hidden = np.full((c, s, 2, 2), np.nan)
     diagonal = float(np.hypot(*field.shape))
-    rays_o, rays_d = _rays(vb)
+    rays_o, rays_d = part_rays(vb) if rays is None else rays
     toward = camera.toward
     # rounded, so that parts moved by whole pixels (one depth margin apart) compare alike in any batch
     depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s).round(DEPTH_DECIMALS)
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
     end_on = medians(np.abs(tangents @ toward)) > _END_ON
-    depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
+    if end_on.any():  # (mostly none: three steps saved)
+        depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
     # strokes and region maps of the parts searched (a frozen part's are never read)
     is_frozen = frozen.tolist()
@@ -365,13 +379,12 @@ def refine_view(
     ]
     fields = [field if e is None else e.field for e in edges]
     maps = [None if done else region_map(f.mask) for f, done in zip(fields, is_frozen, strict=True)]
-    stray, labels = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings, among=~frozen)
+    stray, labels, outside = stray_lines(maps, vb.origins, vb.distance, vb.directions, settings, among=~frozen)
 
     warnings = []
-    outside = np.zeros(c)
-    for p in (~frozen).nonzero()[0]:  # a part with marks: its own map
-        outside[p] = maps[p].outside_share(vb.origins[p : p + 1])[0]
-    for p in ((outside >= 0.5) & np.isfinite(vb.distance).any(axis=(1, 2))).nonzero()[0]:
+    for p in (outside >= 0.5).nonzero()[0]:  # (rarely any: a part's hits are looked at only then)
+        if not np.isfinite(vb.distance[p]).any():
+            continue
         warnings.append(
             f"part {parts[p].name!r}: in the {view} view its skeleton lies mostly outside any closed outline, "
             "so lines inside it are not told apart from its outline (close the outline with an edge mark)"
@@ -416,7 +429,7 @@ def refine_view(
         for p in (~frozen).nonzero()[0]
         for found in [np.isfinite(vb.distance[p])]
     }
-    first_stray = [not frozen[p] and stray[p][labels[p]].any() for p in range(c)]
+    first_stray = [not is_frozen[p] and stray[p][labels[p]].any() for p in range(c)]
     for p in turn_order(depth).tolist():
         if is_frozen[p]:
             settled_turns.add(p)
@@ -434,6 +447,7 @@ def refine_view(
             fields[p],
             maps[p],
             stray[p],
+            labels[p].reshape(-1),
             None if edges[p] is None else edges[p].marked,
             rays_o[p],
             rays_d[p],
@@ -524,6 +538,7 @@ def _march_part(
     field,
     regions,
     stray,
+    first_labels,
     marked,
     origins,
     directions,
@@ -543,6 +558,7 @@ def _march_part(
     ----------
     field, regions, stray, marked : the part's edges, their :class:`RegionMap`, its stray-line flags per ink
         label and its edge-mark pixels (or None)
+    first_labels : (r,) int, the ink labels of the first hits (:func:`stray_lines` read them already)
     origins, directions : (r, 2) float, the part's rays; distance : (r,) float, their first hits
     depth : (r,) float, the depth of each ray's skeleton sample
     others : the silhouettes of the parts that may hide this one; doubles : those of its twins
@@ -570,7 +586,11 @@ def _march_part(
         ray_directions = _rows(directions, ray)
         hits = ray_points(_rows(origins, ray), ray_directions, distance[ray])  # (x, y)
         probes.append(stack_last((*hits, depth.take(ray))))
-        skip = stray[_ink_labels(regions, hits, (ray_directions[:, 0], ray_directions[:, 1]))]
+        if crossing == 0:
+            ink = first_labels.take(ray)
+        else:
+            ink = _ink_labels(regions, hits, (ray_directions[:, 0], ray_directions[:, 1]))
+        skip = stray[ink]
         hidden = np.zeros(len(ray), bool)
         if len(others):
             hidden = hidden_hits(hits, depth[ray], others, tolerance=settings.outline_tolerance_px, margin=margin)
