@@ -29,7 +29,7 @@ TARGET_MS = 5.0
 OVERHEAD_TARGET_MS = 1.0
 MOVES = 31
 #: each model's moves are made in this many rounds (the figures pool them)
-ROUNDS = 3
+ROUNDS = 5
 #: (px) each move goes this much past the last: every state is new, so no cache of an earlier state answers
 DRIFT_PX = 1e-3
 WARMUP = 2
