@@ -71,3 +71,36 @@ def test_refinement_works_at_any_resolution(samples, ring):
     doc = sample_document()
     result = reconstruct(doc, samples=samples, ring=ring)
     assert all(mesh.is_volume for mesh in result.parts.values())
+
+
+def test_gauss_newton_sweeps_settle_on_a_strongly_coupled_part(monkeypatch):
+    """The penguin's beak, seen obliquely by the side view (its a and b both shape the side contour): with
+    the residual given whole to a and to b the sweeps overshot and moved its sections 20 px apiece; shared
+    between them by their slopes, three sweeps are within a tenth of a pixel of eight."""
+    import dataclasses
+    from pathlib import Path
+
+    import ortho_widgets.refinement as refinement
+    from ortho_widgets.document import Document
+    from ortho_widgets.refinement import SETTINGS
+    from ortho_widgets.refinement.fit import fit_radii
+
+    calls = []
+
+    def recording(*args, **kwargs):
+        calls.append((args, kwargs))
+        return fit_radii(*args, **kwargs)
+
+    monkeypatch.setattr(refinement, "fit_radii", recording)
+    case = Path(__file__).resolve().parents[1] / "benchmarks" / "cases" / "penguin" / "doc_refined.json"
+    reconstruct(Document.load(case))
+    (skeletons, boundaries, radii), options = calls[0]
+    beak = skeletons.names.index("beak")
+    fitted = {
+        sweeps: fit_radii(
+            skeletons, boundaries, radii, **{**options, "settings": dataclasses.replace(SETTINGS, fit_sweeps=sweeps)}
+        )
+        for sweeps in (3, 8)
+    }
+    change_px = np.abs(fitted[3][beak] - fitted[8][beak]).max() * options["scale"]
+    assert change_px < 0.1

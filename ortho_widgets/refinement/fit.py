@@ -19,9 +19,11 @@ marks by ``weight_edge``, addition strokes by ``weight_addition``, and samples w
 interpolated, fallback) by 0, so that the spline interpolates them; r0 are the base mesh's semi-axes.
 A sample hidden behind nearer parts is free only beyond the first occluder its ray met (the paper
 before it showed no line): where the fitted contour comes nearer, the occluder becomes its target.
-It is solved by Gauss-Newton sweeps: the side support is linearised about the current semi-axes, and
-the four semi-axes of every part are then one batch of independent linear P-spline fits (one sweep
-when every side ray is perpendicular to e1, as for a part in the image plane of the front view).
+It is solved by Gauss-Newton sweeps: the side support is linearised about the current semi-axes, each
+side sample's residual is shared between its a and its b by their squared slopes (the least-norm step:
+fitting them apart, each would otherwise take all of it), and the four semi-axes of every part are then
+one batch of independent linear P-spline fits (one sweep when every side ray is perpendicular to e1, as
+for a part in the image plane of the front view).
 """
 
 from __future__ import annotations
@@ -139,11 +141,15 @@ def fit_radii(
         # each side sample informs the a and the b of the quadrant it faces (the two sides of a sample face
         # different quadrants: a+ and a-, b+ and b-)
         gain_w, gain_v = {}, {}
-        for axis in ("a", "b"):
-            slope = own[axis] * factor_sq[axis] / support
+        slopes = {axis: own[axis] * factor_sq[axis] / support for axis in ("a", "b")}
+        # the residual is shared between a and b by their slopes (the least-norm step): each taking all of it
+        # would, where both inform the support, overshoot it twice over
+        total = slopes["a"] ** 2 + slopes["b"] ** 2
+        for axis, slope in slopes.items():
             informative = np.abs(slope) > _FLAT
+            share = np.where(informative, slope**2 / np.where(total > 0, total, 1.0), 0.0)
             w = np.where(informative, side_w * slope**2, 0.0)
-            z = own[axis] + (side_d - support) / np.where(informative, slope, 1.0)
+            z = own[axis] + share * (side_d - support) / np.where(informative, slope, 1.0)
             gain_w[axis], gain_v[axis] = _facing(w, up[axis]), _facing(w * z, up[axis])
         weights, values = np.empty((p, 4, s)), np.empty((p, 4, s))
         np.add(front_w + prior_w, gain_w["a"], out=weights[:, :2])
