@@ -29,6 +29,7 @@ from .base_mesh.skeletons import Skeletons, sample_skeletons, skeletons_from_geo
 from .base_mesh.sweep import tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances
 from .geometry.cameras import VIEW_NAMES, StereoPair
+from .recent import Recent, ids
 
 
 @dataclass
@@ -134,7 +135,7 @@ def _merged_faces(meshes, offsets) -> np.ndarray:
     return merged
 
 
-_FIELDS: dict[int, tuple[np.ndarray, EdgeField]] = {}
+_FIELDS = Recent(32)
 
 
 def edge_field(pixels: np.ndarray) -> EdgeField:
@@ -146,29 +147,16 @@ def edge_field(pixels: np.ndarray) -> EdgeField:
     """
     from .geometry.edges import edge_cache
 
-    key = id(pixels)
-    cached = _FIELDS.get(key)
-    if cached is None or cached[0] is not pixels:
-        if len(_FIELDS) >= 32:
-            _FIELDS.pop(next(iter(_FIELDS)))
-        cached = (pixels, EdgeField.from_mask(edge_cache.get(pixels)))
-        _FIELDS[key] = cached
-    return cached[1]
+    return _FIELDS.get(id(pixels), lambda: EdgeField.from_mask(edge_cache.get(pixels)), keep=(pixels,))
 
 
-_JOINED: dict[tuple, tuple] = {}
+_JOINED = Recent(16)
 
 
 def joined_fields(fields: dict):
     """``EdgeField.side_by_side`` of a document's view fields, made once per pair of fields."""
-    key = tuple(id(f) for f in fields.values())
-    cached = _JOINED.get(key)
-    if cached is None or any(a is not b for a, b in zip(cached[0], fields.values(), strict=True)):
-        if len(_JOINED) >= 16:
-            _JOINED.pop(next(iter(_JOINED)))
-        cached = (tuple(fields.values()), EdgeField.side_by_side(list(fields.values())))
-        _JOINED[key] = cached
-    return cached[1]
+    views = tuple(fields.values())
+    return _JOINED.get(ids(views), lambda: EdgeField.side_by_side(list(views)), keep=views)
 
 
 def view_fields(doc) -> dict:
@@ -301,16 +289,17 @@ def _with_context(doc, selected, context, cameras, skeletons, boundaries):
 
 
 #: the context rows of recent reconstructions: an edit re-runs a part or two and keeps the others
-_CONTEXT: dict[tuple, tuple] = {}
+_CONTEXT = Recent(16)
 
 
 def _context_rows(parts, geometries, cameras, t):
     """(skeletons, {view: ViewBoundaries of first hits}, {view: (final distance, final source)}) of parts
     taken from a context, computed once for the same parts, geometries and cameras."""
-    key = (tuple(map(id, parts)), tuple(map(id, geometries)), cameras, len(t))
-    cached = _CONTEXT.get(key)
-    if cached is not None:
-        return cached[0]
+    key = (ids(parts), ids(geometries), cameras, len(t))
+    return _CONTEXT.get(key, lambda: _new_context_rows(parts, geometries, cameras, t), keep=(parts, geometries))
+
+
+def _new_context_rows(parts, geometries, cameras, t):
     kept = skeletons_from_geometry(parts, geometries, cameras, t)
     boundaries, settled = {}, {}
     for view in VIEW_NAMES:
@@ -321,11 +310,7 @@ def _context_rows(parts, geometries, cameras, t):
             np.array([g.distances[view] for g in geometries]),
             np.array([g.sources[view] for g in geometries]),
         )
-    if len(_CONTEXT) >= 16:
-        _CONTEXT.pop(next(iter(_CONTEXT)))
-    rows = (kept, boundaries, settled)
-    _CONTEXT[key] = (rows, parts, geometries)  # the objects are kept so that their ids stay theirs
-    return rows
+    return kept, boundaries, settled
 
 
 def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, tolerances: Tolerances):

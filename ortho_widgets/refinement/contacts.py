@@ -25,6 +25,7 @@ from functools import cached_property
 
 import numpy as np
 
+from ..recent import Recent, ids
 from .occlusion import Silhouettes, coverage, twin_pairs
 from .settings import RefinementSettings
 
@@ -185,17 +186,17 @@ class _Stacked:
 
 
 #: recent candidate lists, stacked: an edit re-runs a part or two, the others' contacts stay the same objects
-_STACKED: dict[tuple, tuple] = {}
+_STACKED = Recent(16)
 
 
 def _stacked(candidates) -> _Stacked:
-    key = tuple(map(id, candidates))
-    cached = _STACKED.get(key)
-    if cached is not None:
-        return cached[0]
+    return _STACKED.get(ids(candidates), lambda: _stack(candidates), keep=tuple(candidates))
+
+
+def _stack(candidates) -> _Stacked:
     index = np.arange(len(candidates))
     depth = [c.depth for c in candidates]
-    stacked = _Stacked(
+    return _Stacked(
         np.concatenate([c.probes for c in candidates]),
         np.concatenate([c.probe_depth for c in candidates]),
         np.repeat(index, [len(c.probes) for c in candidates]),
@@ -210,14 +211,10 @@ def _stacked(candidates) -> _Stacked:
         np.array([d.max() for d in depth]),
         np.array([d.mean() for d in depth]),
     )
-    if len(_STACKED) >= 16:
-        _STACKED.pop(next(iter(_STACKED)))
-    _STACKED[key] = (stacked, candidates)  # the objects are kept so that their ids stay theirs
-    return stacked
 
 
 #: answers of recent (candidates, part) states: the state before an edit was the state after the last one
-_ANSWERS: dict[tuple, tuple] = {}
+_ANSWERS = Recent(64)
 
 
 def _answers(candidates, positions: tuple, state, settings: RefinementSettings, margins: tuple) -> np.ndarray:
@@ -228,11 +225,13 @@ def _answers(candidates, positions: tuple, state, settings: RefinementSettings, 
     silhouette as a twin's, their skeleton samples hidden by it (candidate by candidate within each group).
     """
     parts, position = state
-    key = (None if parts is None else tuple(map(id, parts)), position, tuple(map(id, candidates)), positions)
-    key += (margins, id(settings))
-    cached = _ANSWERS.get(key)
-    if cached is not None:
-        return cached[0]
+    key = (None if parts is None else ids(parts), position, ids(candidates), positions, margins, id(settings))
+    keep = (parts, tuple(candidates), settings)
+    return _ANSWERS.get(key, lambda: _new_answers(candidates, positions, state, settings, margins), keep=keep)
+
+
+def _new_answers(candidates, positions: tuple, state, settings: RefinementSettings, margins: tuple) -> np.ndarray:
+    parts, position = state
     batch = _stacked(candidates)
     probes, origins, probe_owner, origin_owner = batch.probes, batch.origins, batch.probe_owner, batch.origin_owner
     hidden, doubled, origin_hidden = (np.zeros(len(a), bool) for a in (probes, probes, origins))
@@ -266,11 +265,7 @@ def _answers(candidates, positions: tuple, state, settings: RefinementSettings, 
             nearer_than=batch.depth[at] + margin[owner],
             groups=(group[owner], quad_group),
         )[1]
-    answers = np.concatenate((hidden, doubled, origin_hidden))
-    if len(_ANSWERS) >= 64:
-        _ANSWERS.pop(next(iter(_ANSWERS)))
-    _ANSWERS[key] = (answers, parts, candidates)  # the objects are kept so that their ids stay theirs
-    return answers
+    return np.concatenate((hidden, doubled, origin_hidden))
 
 
 def _relations(batch: _Stacked, positions, parts, position, view, margin, settings: RefinementSettings):

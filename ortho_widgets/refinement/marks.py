@@ -16,6 +16,7 @@ import cv2
 import numpy as np
 
 from ..base_mesh.boundaries import EdgeField
+from ..recent import Recent
 
 #: (px) thickness an edge mark is drawn with: a line, whose centre the boundary search finds
 EDGE_MARK_THICKNESS = 2
@@ -57,7 +58,7 @@ class PartEdges:
     marked: np.ndarray
 
 
-_CACHE: dict[tuple, tuple[np.ndarray, PartEdges]] = {}
+_CACHE = Recent(32)
 
 
 def _key(field: EdgeField, marks) -> tuple:
@@ -79,10 +80,10 @@ def part_edges(field: EdgeField, marks) -> PartEdges:
     :class:`PartEdges`, cached per (view edges, marks) so an unchanged document costs nothing
     """
     marks = list(marks)
-    key = _key(field, marks)
-    cached = _CACHE.get(key)
-    if cached is not None and cached[0] is field.mask:
-        return cached[1]
+    return _CACHE.get(_key(field, marks), lambda: _marked_edges(field, marks), keep=(field.mask,))
+
+
+def _marked_edges(field: EdgeField, marks: list) -> PartEdges:
     edge_lines = [m.points for m in marks if m.kind == "edge"]
     mask = field.mask.copy()
     for mark in marks:
@@ -94,8 +95,4 @@ def part_edges(field: EdgeField, marks) -> PartEdges:
     mask |= drawn
     marked = cv2.dilate(drawn.view(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
     mask.flags.writeable = False
-    result = PartEdges(EdgeField.from_mask(mask), marked)
-    if len(_CACHE) >= 32:
-        _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[key] = (field.mask, result)
-    return result
+    return PartEdges(EdgeField.from_mask(mask), marked)

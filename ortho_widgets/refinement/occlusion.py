@@ -27,6 +27,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from ..recent import Recent, ids
+
 #: samples in the running median that steadies a silhouette before it hides other parts
 _MEDIAN = 5
 #: a silhouette is at most this many times as wide as its median width
@@ -100,15 +102,12 @@ class Silhouettes:
             return _NONE
         if len(pieces) == 1:
             return pieces[0]
-        key = tuple(map(id, pieces))
-        cached = _JOINED.get(key)
-        if cached is not None:
-            return cached[0]
-        joined = cls(*(np.concatenate([getattr(p, f) for p in pieces], axis=-1) for f in cls.__dataclass_fields__))
-        if len(_JOINED) >= 64:
-            _JOINED.pop(next(iter(_JOINED)))
-        _JOINED[key] = (joined, pieces)  # the pieces are kept so that their ids stay theirs
-        return joined
+        fields = cls.__dataclass_fields__
+        return _JOINED.get(
+            ids(pieces),
+            lambda: cls(*(np.concatenate([getattr(p, f) for p in pieces], axis=-1) for f in fields)),
+            keep=tuple(pieces),
+        )
 
     def __len__(self) -> int:
         return len(self.part)
@@ -124,8 +123,8 @@ _NONE = Silhouettes(
     np.zeros(0, np.intp),
     np.zeros(0),
 )
-#: recent concatenations: pieces' ids -> (joined silhouettes, pieces)
-_JOINED: dict[tuple, tuple] = {}
+#: recent concatenations, by the pieces' ids
+_JOINED = Recent(64)
 
 
 def medians(values) -> np.ndarray:
@@ -170,7 +169,8 @@ def _windows(s: int) -> np.ndarray:
     return windows
 
 
-_CACHE: dict[bytes, Silhouettes] = {}
+#: by content: the same document reconstructed again (the widgets do) costs nothing here
+_CACHE = Recent(256)
 
 
 def part_silhouette(part: int, origins, directions, distance, depth, *, end_height) -> Silhouettes:
@@ -191,15 +191,7 @@ def part_silhouette(part: int, origins, directions, distance, depth, *, end_heig
     with no boundary at all)
     """
     inputs = [np.asarray(a, dtype=np.float64) for a in (origins, directions, distance, depth, end_height)]
-    key = b"".join(a.tobytes() for a in inputs) + bytes([part % 256])
-    cached = _CACHE.get(key)
-    if cached is not None and (not len(cached) or cached.part[0] == part):
-        return cached
-    silhouette = _silhouette(part, *inputs)
-    if len(_CACHE) >= 256:  # the same document reconstructed again (the widgets do) costs nothing here
-        _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[key] = silhouette
-    return silhouette
+    return _CACHE.get((b"".join(a.tobytes() for a in inputs), part), lambda: _silhouette(part, *inputs))
 
 
 def _silhouette(part, origins, directions, distance, depth, end_height) -> Silhouettes:

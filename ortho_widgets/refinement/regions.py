@@ -26,6 +26,8 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order
 
+from ..recent import Recent
+
 
 @dataclass(frozen=True)
 class RegionMap:
@@ -141,16 +143,9 @@ class RegionMap:
         return indicator[:, self.ancestors].any(axis=-1)
 
 
-_MAPS: dict[int, tuple[np.ndarray, RegionMap]] = {}
+_MAPS = Recent(32)
 
 
 def region_map(mask: np.ndarray) -> RegionMap:
     """:class:`RegionMap` of an edge mask, computed once per mask object (masks are never edited in place)."""
-    key = id(mask)
-    cached = _MAPS.get(key)
-    if cached is None or cached[0] is not mask:
-        if len(_MAPS) >= 32:
-            _MAPS.pop(next(iter(_MAPS)))
-        cached = (mask, RegionMap.from_mask(mask))
-        _MAPS[key] = cached
-    return cached[1]
+    return _MAPS.get(id(mask), lambda: RegionMap.from_mask(mask), keep=(mask,))
