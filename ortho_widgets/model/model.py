@@ -610,7 +610,7 @@ class Model(HasTraits):
                 meshes, fresh, more, spent = self._reconstruct(new, pending, Reconstruction(parts, geometry))
                 for step, ms in spent.items():
                     timings[step] = timings.get(step, 0.0) + ms
-                warnings = [entry for entry in warnings if not _names_any(entry[1], pending)] + more
+                warnings = [entry for entry in warnings if not _named(entry[1], pending)] + more
                 for name in pending:
                     # a changed part is read differently; another only if its refined boundary moved
                     if name in first_run or _boundary_moved(fresh[name], geometry[name]):
@@ -727,14 +727,13 @@ class Model(HasTraits):
             self._part_warnings[name] = []
         general = []
         for names, message in warnings:
-            owners = [name for name in names if repr(name) in message]
+            owners = _named(message, names)
             for name in owners:
                 self._part_warnings[name].append(message)
             if not owners:
                 general.append(message)
         self._view_warnings = list(dict.fromkeys(general))
 
-    # -- internals: which parts to re-run ------------------------------------------------------------
     # -- internals: strokes ---------------------------------------------------------------------------
     def _id_of(self, stroke, kind: str) -> str:
         """The stable id of a stroke object: assigned on first sight, shared by the copies that keep it."""
@@ -856,9 +855,9 @@ def _boundary_moved(new, old) -> bool:
     return any(not np.array_equal(new.distances[view], old.distances[view], equal_nan=True) for view in VIEW_NAMES)
 
 
-def _names_any(message: str, names) -> bool:
-    """Whether a pipeline message names one of ``names`` (it quotes them with ``repr``)."""
-    return any(repr(name) in message for name in names)
+def _named(message: str, names) -> list:
+    """The ``names`` a pipeline message names (it quotes them with ``repr``)."""
+    return [name for name in names if repr(name) in message]
 
 
 def _new_view(image, old: ViewSpec, view: str) -> ViewSpec:
