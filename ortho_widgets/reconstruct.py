@@ -16,8 +16,8 @@ import numpy as np
 import trimesh
 
 from .base_mesh.boundaries import (
+    CODE,
     EdgeField,
-    Source,
     ViewBoundaries,
     fill_missing,
     search_views,
@@ -321,14 +321,12 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     anywhere gets ``tolerances.fallback_radius`` of its length.
     """
     warnings = []
-    # plain ints: IntEnum members in numpy expressions cost several times the comparison
-    occluded, interpolated, fallback_code = int(Source.OCCLUDED), int(Source.INTERPOLATED), int(Source.FALLBACK)
     world = {view: fill_missing(boundaries[view].world(), skeletons.t) for view in VIEW_NAMES}
     for view in VIEW_NAMES:
         vb: ViewBoundaries = boundaries[view]
         # hidden samples (OCCLUDED) are the refinement's to report
         # (the flags' mean as their count over the size: fewer steps)
-        missing = (np.isnan(vb.distance) & (vb.source != occluded)).sum(axis=(1, 2)) / vb.source[0].size
+        missing = (np.isnan(vb.distance) & (vb.source != CODE.OCCLUDED)).sum(axis=(1, 2)) / vb.source[0].size
         for index in (missing > 0.5).nonzero()[0]:
             warnings.append(
                 f"part {skeletons.names[index]!r}: no edge found for {missing[index]:.0%} of its {view} boundary; "
@@ -340,7 +338,7 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         plus, minus = w[..., 0].copy(), w[..., 1].copy()
         w[..., 0] = np.where(empty[:, None, 0], minus, plus)
         w[..., 1] = np.where(empty[:, None, 1], plus, minus)
-        np.copyto(vb.source, fallback_code, where=empty[:, None, :])  # (broadcast: no mask made)
+        np.copyto(vb.source, CODE.FALLBACK, where=empty[:, None, :])  # (broadcast: no mask made)
     front, side = world["front"], world["side"]
     front_none, side_none = np.isnan(front).all(axis=(1, 2)), np.isnan(side).all(axis=(1, 2))
     both = front_none & side_none
@@ -355,8 +353,8 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     world["side"] = np.where(both[:, None, None], default, np.where(side_none[:, None, None], front_mean, side))
     for view in VIEW_NAMES:
         vb = boundaries[view]
-        fallback = np.isnan(vb.distance) & (vb.source != interpolated) & (vb.source != occluded)
-        vb.source[fallback] = fallback_code
+        fallback = np.isnan(vb.distance) & (vb.source != CODE.INTERPOLATED) & (vb.source != CODE.OCCLUDED)
+        vb.source[fallback] = CODE.FALLBACK
     e1, e2 = skeletons.axes
     radii = quadrant_radii(world["front"], world["side"], e1, e2, skeletons.m_side)
     floor = tolerances.min_radius_px / cameras.front.pixels_per_unit

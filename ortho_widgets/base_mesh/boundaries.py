@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
+from types import SimpleNamespace
 
 import cv2
 import numpy as np
@@ -319,6 +320,11 @@ class Source(IntEnum):
     MARK = 5  #: an edge mark
 
 
+#: the :class:`Source` codes as plain ints (``CODE.OCCLUDED``), for numpy expressions: an IntEnum member
+#: there costs several times as much as an int
+CODE = SimpleNamespace(**{source.name: int(source) for source in Source})
+
+
 @dataclass
 class ViewBoundaries:
     """The boundary of c parts in one view.
@@ -456,7 +462,7 @@ def search_views(fields: dict, cameras, positions, measured: dict, *, joined=Non
 def searched_sources(distance: np.ndarray) -> np.ndarray:
     """int8 :class:`Source` codes of Eq. 3's hits ``distance``: EDGE where one was found, else INTERPOLATED."""
     # plain ints: IntEnum members in a numpy expression cost several times the operation
-    return np.where(np.isnan(distance), int(Source.INTERPOLATED), int(Source.EDGE)).astype(np.int8)
+    return np.where(np.isnan(distance), CODE.INTERPOLATED, CODE.EDGE).astype(np.int8)
 
 
 def fill_missing(distance: np.ndarray, t: np.ndarray):

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base_mesh.boundaries import Source, ray_polyline_hits
+from ..base_mesh.boundaries import CODE, ray_polyline_hits
 
 
 def _nearest_sample(points: np.ndarray, origins: np.ndarray) -> np.ndarray:
@@ -62,12 +62,12 @@ def apply_additions(strokes, origins, directions, distance, source, *, window: i
             crossing = origins[span] + np.nan_to_num(along)[:, None] * rays
             beside = np.abs(_nearest_sample(crossing, origins) - span) <= window
             found = np.isfinite(along) & beside
-            earlier = source[span, side] == Source.ADDITION
+            earlier = source[span, side] == CODE.ADDITION
             # several strokes on one side: the nearest crossing wins
             take = found & (~earlier | (along < np.where(earlier, distance[span, side], np.inf)))
             distance[span[take], side] = along[take]
-            source[span[take], side] = Source.ADDITION
+            source[span[take], side] = CODE.ADDITION
             missed = ~found & ~earlier
             distance[span[missed], side] = np.nan
-            source[span[missed], side] = Source.INTERPOLATED
-    return int(np.count_nonzero(source == Source.ADDITION))
+            source[span[missed], side] = CODE.INTERPOLATED
+    return int(np.count_nonzero(source == CODE.ADDITION))

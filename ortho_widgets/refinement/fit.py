@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base_mesh.boundaries import Source, ViewBoundaries
+from ..base_mesh.boundaries import CODE, ViewBoundaries
 from ..geometry.cameras import VIEW_NAMES
 from ..geometry.vectors import dot
 from .sections import spline_basis
@@ -56,7 +56,7 @@ def _view_terms(vb: ViewBoundaries, settings: RefinementSettings):
     pixels_per_unit = vb.pixels_per_unit[:, None, :]
     scale_squared = pixels_per_unit**2
     # a plain int: an IntEnum member in a numpy expression costs several times the comparison
-    weight = np.where(_across(vb.source) == int(Source.ADDITION), settings.weight_addition, settings.weight_edge)
+    weight = np.where(_across(vb.source) == CODE.ADDITION, settings.weight_addition, settings.weight_edge)
     weight = np.where(np.isfinite(distance), weight, 0.0) * scale_squared
     target = _nan_to_num(distance / pixels_per_unit)
     if vb.hidden is None:

@@ -30,8 +30,8 @@ import numpy as np
 from scipy import ndimage
 
 from ..base_mesh.boundaries import (
+    CODE,
     EdgeField,
-    Source,
     ViewBoundaries,
     line_exits,
     march_to_edges,
@@ -55,10 +55,6 @@ _STEP = 0.5
 _PROBES = np.array([0.0, -0.75, 0.75])
 #: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
 _END_ON = 0.9
-# Source codes as plain ints: an IntEnum member in a numpy expression costs several times as much
-_EDGE, _MARK, _OCCLUDED, _INTERPOLATED = (
-    int(code) for code in (Source.EDGE, Source.MARK, Source.OCCLUDED, Source.INTERPOLATED)
-)
 
 
 def _rows(values: np.ndarray, index) -> np.ndarray:
@@ -481,19 +477,19 @@ def refine_view(
             on_cap = np.min([polyline_distance(hits, stroke) for stroke in caps[p]], axis=0)
             distance[on_cap <= settings.outline_tolerance_px] = np.nan
         distance[capped[p].repeat(2)] = np.nan
-        source = np.where(np.isfinite(distance), _EDGE, np.where(passed, _OCCLUDED, _INTERPOLATED))
+        source = np.where(np.isfinite(distance), CODE.EDGE, np.where(passed, CODE.OCCLUDED, CODE.INTERPOLATED))
         if edges[p] is not None:
             hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
             on_mark, inside = pixel_values(edges[p].marked, hits)
-            source[np.isfinite(distance) & on_mark & inside] = _MARK
+            source[np.isfinite(distance) & on_mark & inside] = CODE.MARK
         vb.distance[p] = distance.reshape(s, 2)
         vb.source[p] = source.reshape(s, 2).astype(np.int8)
         if passed.any():
             # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
             covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=ROUND_OFF_PX, margin=margin)
             span[covered_origin.repeat(2)] = np.nan
-            vb.hidden[p] = np.where((source == _OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
-        occluded = np.count_nonzero(source == _OCCLUDED) / source.size
+            vb.hidden[p] = np.where((source == CODE.OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
+        occluded = np.count_nonzero(source == CODE.OCCLUDED) / source.size
         if occluded > 0.5:
             warnings.append(
                 f"part {parts[p].name!r}: {occluded:.0%} of its {view} boundary is hidden behind nearer parts; "
