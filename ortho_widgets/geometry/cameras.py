@@ -76,8 +76,12 @@ class Camera:
     def plane_to_pixels(self, plane) -> np.ndarray:
         """(n, 2) world ``(h, Y)`` -> (n, 2) pixels."""
         q = _as_points(plane, 2, "plane points")
+        return np.column_stack(self._pixels_of(q[:, 0], q[:, 1]))
+
+    def _pixels_of(self, h, y) -> tuple[np.ndarray, np.ndarray]:
+        """The pixels' x and y of world image-plane coordinates ``h`` and ``Y`` (arrays of one shape)."""
         k = self.pixels_per_unit
-        return np.column_stack((q[:, 0] * k + self.origin[0], self.origin[1] - q[:, 1] * k))
+        return h * k + self.origin[0], self.origin[1] - y * k
 
     def project(self, points) -> np.ndarray:
         """(n, 3) world points -> (n, 2) pixels of this view (orthographic)."""
@@ -88,9 +92,7 @@ class Camera:
         numpy loops over a trailing axis of length 2 slowly)."""
         v = np.asarray(points, dtype=np.float64)
         flat = v.reshape(-1, 3)
-        k = self.pixels_per_unit
-        x = (flat @ self.horizontal_axis) * k + self.origin[0]
-        y = self.origin[1] - flat[:, 1] * k
+        x, y = self._pixels_of(flat @ self.horizontal_axis, flat[:, 1])
         return x.reshape(v.shape[:-1]), y.reshape(v.shape[:-1])
 
     def directions_to_pixels(self, directions) -> np.ndarray:
