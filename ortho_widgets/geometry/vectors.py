@@ -38,5 +38,5 @@ def norm(v, axis: int = -1, keepdims: bool = False) -> np.ndarray:
 def unit(v) -> np.ndarray:
     """(..., d) vectors scaled to unit length (zero vectors stay zero)."""
     v = np.asarray(v, dtype=np.float64)
-    norm = np.sqrt(np.add.reduce(v * v, axis=-1, keepdims=True))  # (np.sum's work without its wrapper)
-    return v / np.where(norm > 0, norm, 1.0)
+    length = norm(v, keepdims=True)
+    return v / np.where(length > 0, length, 1.0)
