@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import cached_property
+from functools import cached_property, partial
 
 import numpy as np
 import trimesh
@@ -235,7 +235,12 @@ def reconstruct(
         radii = refine_sections(skeletons, boundaries, cameras, radii, floor=floor)
         now = time.perf_counter()
         timings["sections"], clock = (now - clock) * 1e3, now
-    meshes, geometry = build_meshes(skeletons, boundaries, radii, resolution)
+    bound = None
+    if refine:
+        from .refinement import bound_rings_to_outlines
+
+        bound = partial(bound_rings_to_outlines, doc, cameras, fields, skeletons, boundaries)
+    meshes, geometry = build_meshes(skeletons, boundaries, radii, resolution, bound=bound)
     now = time.perf_counter()
     timings["mesh"], clock = (now - clock) * 1e3, now
 
@@ -373,10 +378,16 @@ def _row(rows, index):
     return None if rows is None else rows[index]
 
 
-def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, resolution: Resolution):
-    """Sweep each part's sections into a closed mesh; returns (meshes, geometry) dicts by part name."""
+def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, resolution: Resolution, *, bound=None):
+    """Sweep each part's sections into a closed mesh; returns (meshes, geometry) dicts by part name.
+
+    ``bound``: a function of the (c, s, r, 3) ring offsets returning them shortened (the refinement's
+    outline bound), or None.
+    """
     e1, e2 = skeletons.axes
     offsets = ring_offsets(skeletons.normals, skeletons.binormals, e1, e2, radii, resolution.ring)
+    if bound is not None:
+        offsets = bound(offsets)
     faces = tube_faces(resolution.samples, resolution.ring)
     points = {view: boundaries[view].points() for view in VIEW_NAMES}
     # without refinement the first hits are the boundary

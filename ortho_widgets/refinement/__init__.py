@@ -7,6 +7,8 @@
   others (:mod:`.contacts`), which incremental updates use to re-run exactly the parts that need it;
 * :func:`refine_sections` after the base mesh's semi-axes: Eq. 5 with cubic B-spline sections
   (:mod:`.fit`, :mod:`.sections`);
+* :func:`bound_rings_to_outlines` while meshing: no ring vertex reaches past the drawing's outline in
+  either view (:mod:`.hull`);
 * :func:`refine_meshes` after meshing: erosion strokes deform end caps by Laplacian editing
   (:mod:`.erosion`), and Eq. 5's residuals go into ``result.fit``.
 
@@ -19,13 +21,24 @@ from functools import partial
 
 import numpy as np
 
+from ..base_mesh.boundaries import CODE
 from ..geometry.cameras import VIEW_NAMES
-from .erosion import cap_samples, erode_caps
+from .erosion import cap_samples, erode_caps, redrawn_samples
 from .fit import contour_residuals, fit_radii
-from .search import first_hits, part_rays, refine_view
+from .hull import bound_rings
+from .marks import part_edges
+from .regions import region_map
+from .search import first_hits, in_view, part_rays, refine_view
 from .settings import SETTINGS, RefinementSettings
 
-__all__ = ["SETTINGS", "RefinementSettings", "refine_boundaries", "refine_meshes", "refine_sections"]
+__all__ = [
+    "SETTINGS",
+    "RefinementSettings",
+    "bound_rings_to_outlines",
+    "refine_boundaries",
+    "refine_meshes",
+    "refine_sections",
+]
 
 
 def _widths(vb) -> np.ndarray:
@@ -101,6 +114,30 @@ def refine_sections(
 ) -> np.ndarray:
     """(c, s, 4) semi-axes refined by Eq. 5 from the base mesh's ``radii`` (see :mod:`.fit`)."""
     return fit_radii(skeletons, boundaries, radii, scale=cameras.front.pixels_per_unit, floor=floor, settings=settings)
+
+
+def bound_rings_to_outlines(
+    doc, cameras, fields, skeletons, boundaries, offsets, *, settings: RefinementSettings = SETTINGS
+) -> np.ndarray:
+    """(c, s, r, 3) ring ``offsets`` shortened where they reach past the drawing's outline (:mod:`.hull`),
+    each part bounded by the edges it was searched on (its marks applied), except where its addition
+    strokes set the boundary and near the caps its erosion strokes redraw."""
+    parts = [doc.part(name) for name in skeletons.names]
+    free = np.zeros(skeletons.positions.shape[:2], bool)  # (c, s) the samples near a redrawn cap
+    for index, part in enumerate(parts):
+        if getattr(part, "erosions", None):
+            origins = {view: boundaries[view].origins[index] for view in VIEW_NAMES}
+            free[index] = redrawn_samples(part, origins, margin=settings.cap_margin_rings + 1)
+    maps, held, rays = {}, {}, {}
+    for view in VIEW_NAMES:
+        maps[view] = []
+        for part in parts:
+            marks = in_view(getattr(part, "marks", None), view)
+            mask = part_edges(fields[view], marks).field.mask if marks else fields[view].mask
+            maps[view].append(region_map(mask))
+        held[view] = (boundaries[view].source != CODE.ADDITION) & ~free[..., None]
+        rays[view] = boundaries[view].directions
+    return bound_rings(cameras, maps, held, rays, skeletons.positions, offsets)
 
 
 def refine_meshes(

@@ -445,6 +445,12 @@ def cap_samples(part, origins: dict) -> np.ndarray:
     part : a document part (its ``erosions``)
     origins : view -> (s, 2) float, the pixels of its skeleton samples in that view
     """
+    return redrawn_samples(part, origins, margin=-1)
+
+
+def redrawn_samples(part, origins: dict, *, margin: int) -> np.ndarray:
+    """(s,) bool: the samples from each end an erosion stroke redraws to ``margin`` samples past its rim
+    (rim included at 0; -1 gives :func:`cap_samples`). ``origins`` as for :func:`cap_samples`."""
     s = len(next(iter(origins.values())))
     inside = np.zeros(s, bool)
     for stroke in getattr(part, "erosions", None) or []:
@@ -453,9 +459,9 @@ def cap_samples(part, origins: dict) -> np.ndarray:
         gap = points[:, None, :] - samples[None]
         nearest = np.argmin(np.einsum("nsj,nsj->ns", gap, gap), axis=1)
         if nearest_end(points, samples[[0, -1]]) == 0:
-            inside[: nearest.max()] = True
+            inside[: max(nearest.max() + margin + 1, 0)] = True
         else:
-            inside[nearest.min() + 1 :] = True
+            inside[max(nearest.min() - margin, 0) :] = True
     return inside
 
 

@@ -20,6 +20,7 @@ Pixel ``(x, y)``: x right, y down; pixel ``(row, col)`` covers ``[col, col + 1) 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import cv2
 import numpy as np
@@ -27,6 +28,9 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order
 
 from ..recent import Recent
+
+#: pixel classes of :attr:`RegionMap.classes`
+PAPER, INK, OUTSIDE = 0, 1, 2
 
 
 @dataclass(frozen=True)
@@ -102,6 +106,18 @@ class RegionMap:
     def paper_at(self, points) -> np.ndarray:
         """(...) paper labels under (..., 2) pixel points; the outside off the image, 0 on ink."""
         return self.paper.ravel()[self._pixels(points)]
+
+    @cached_property
+    def classes(self) -> np.ndarray:
+        """(H + 2, W + 2) uint8, each pixel's class: :data:`PAPER` (inside the drawing), :data:`INK` or
+        :data:`OUTSIDE` (the paper the image border reaches, the padding strip included)."""
+        classes = (self.ink > 0).view(np.uint8)
+        classes[self.paper == self.root] = OUTSIDE
+        return classes
+
+    def classes_at(self, points) -> np.ndarray:
+        """(...) :attr:`classes` under (..., 2) pixel points (or (x, y)); :data:`OUTSIDE` off the image."""
+        return self.classes.ravel().take(self._pixels(points))
 
     def labels_at(self, points) -> tuple[np.ndarray, np.ndarray]:
         """(...) ink and paper labels under (..., 2) pixel points: :meth:`ink_at` and :meth:`paper_at`."""

@@ -63,7 +63,8 @@ def _rows(values: np.ndarray, index) -> np.ndarray:
     return values.take(index, axis=0)
 
 
-def _in_view(items, view: str) -> list:
+def in_view(items, view: str) -> list:
+    """The annotations among ``items`` (None: none) drawn in ``view``."""
     return [item for item in (items or []) if item.view == view]
 
 
@@ -286,7 +287,7 @@ def first_hits(
     rays_o, rays_d = part_rays(boundaries) if rays is None else rays
     diagonal = float(np.hypot(*field.shape))
     for p in own:
-        marks = _in_view(getattr(parts[p], "marks", None), view)
+        marks = in_view(getattr(parts[p], "marks", None), view)
         if marks:
             edges[p] = part_edges(field, marks)
             boundaries.distance[p] = march_to_edges(edges[p].field, rays_o[p], rays_d[p], diagonal).reshape(s, 2)
@@ -366,11 +367,11 @@ def refine_view(
     # strokes and region maps of the parts searched (a frozen part's are never read)
     is_frozen = frozen.tolist()
     additions = [
-        [] if done else [a.points for a in _in_view(getattr(part, "additions", None), view)]
+        [] if done else [a.points for a in in_view(getattr(part, "additions", None), view)]
         for part, done in zip(parts, is_frozen, strict=True)
     ]
     caps = [
-        [] if done else [e.points for e in _in_view(getattr(part, "erosions", None), view)]
+        [] if done else [e.points for e in in_view(getattr(part, "erosions", None), view)]
         for part, done in zip(parts, is_frozen, strict=True)
     ]
     fields = [field if e is None else e.field for e in edges]
