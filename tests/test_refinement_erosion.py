@@ -18,7 +18,6 @@ from shapes import cameras
 
 from ortho_widgets import reconstruct
 from ortho_widgets.base_mesh.sweep import tube_faces, tube_vertices
-from ortho_widgets.geometry.raster import mesh_silhouette
 from ortho_widgets.refinement.erosion import capped_tube_faces, laplacian_edit
 
 WIDTH, DEPTH = 0.25, 0.18  # the tube's half width (X) and half depth (Z)
@@ -76,22 +75,15 @@ def test_the_stroke_sets_the_cap_wherever_the_skeleton_ends(skeleton_top, below)
     check_mesh(mesh)
 
 
-def test_a_front_stroke_dome_keeps_to_a_gabled_side_outline():
-    # domed in the front drawing, a gable in the side one: the rotational guess would round the cap past
-    # the gable's slopes; the outline bound keeps it inside, and the front still follows the stroke
+def test_a_stroke_drawn_past_the_outline_is_followed():
+    # both drawings end flat at the rim; the user draws a dome above it: the stroke, not the drawing's
+    # outline (refinement/hull.py), sets the cap in both views
     pair = cameras()
-    gable = [[-DEPTH, BOTTOM], [DEPTH, BOTTOM], [DEPTH, RIM], [0.0, RIM + DOME], [-DEPTH, RIM]]
-    masks = {
-        "front": polygon_mask(capped_tube(WIDTH, BOTTOM, RIM, DOME), pair.front),
-        "side": polygon_mask(gable, pair.side),
-    }
+    masks = {view: polygon_mask(capped_tube(HALF[view], BOTTOM, RIM, 0.0), pair[view]) for view in HALF}
     keys = [[0.0, BOTTOM, 0.0], [0.0, 0.9, 0.0], [0.0, RIM, 0.0]]
     result = reconstruct(document(masks, [part("p", keys, erosions=[("front", dome_outline(WIDTH, RIM, DOME))])]))
     mesh = result.parts["p"]
-    assert band_iou(mesh, masks["front"], "front", RIM - 0.02, RIM + DOME + 0.05) >= 0.95
-    side = mesh_silhouette(mesh, pair.side, masks["side"].shape)
-    # (measured: 4.7 % of the side's area past the gable unbounded, 0.8 % bounded: a pixel along the slopes)
-    assert (side & ~masks["side"]).sum() <= 0.01 * masks["side"].sum()
+    assert mesh.vertices[:, 1].max() == pytest.approx(RIM + DOME, abs=0.01)
     check_mesh(mesh)
 
 

@@ -20,7 +20,6 @@ from __future__ import annotations
 from functools import partial
 
 import numpy as np
-import trimesh
 
 from ..base_mesh.boundaries import CODE
 from ..geometry.cameras import VIEW_NAMES
@@ -117,52 +116,28 @@ def refine_sections(
     return fit_radii(skeletons, boundaries, radii, scale=cameras.front.pixels_per_unit, floor=floor, settings=settings)
 
 
-def bound_rings_to_outlines(doc, cameras, fields, skeletons, boundaries, offsets) -> np.ndarray:
+def bound_rings_to_outlines(
+    doc, cameras, fields, skeletons, boundaries, offsets, *, settings: RefinementSettings = SETTINGS
+) -> np.ndarray:
     """(c, s, r, 3) ring ``offsets`` shortened where they reach past the drawing's outline (:mod:`.hull`),
     each part bounded by the edges it was searched on (its marks applied), except where its addition
-    strokes set the boundary. A part with erosion strokes is bounded after its caps are redrawn
-    (:func:`refine_meshes`): the Laplacian editing starts from its unbounded rings."""
+    strokes set the boundary and near the caps its erosion strokes redraw."""
     parts = [doc.part(name) for name in skeletons.names]
-    later = np.array([bool(getattr(part, "erosions", None)) for part in parts])[:, None, None]
+    free = np.zeros(skeletons.positions.shape[:2], bool)  # (c, s) the samples near a redrawn cap
+    for index, part in enumerate(parts):
+        if getattr(part, "erosions", None):
+            origins = {view: boundaries[view].origins[index] for view in VIEW_NAMES}
+            free[index] = redrawn_samples(part, origins, margin=settings.cap_margin_rings + 1)
     maps, held, rays = {}, {}, {}
     for view in VIEW_NAMES:
-        maps[view] = [_outline_map(fields[view], part, view) for part in parts]
-        held[view] = (boundaries[view].source != CODE.ADDITION) & ~later
+        maps[view] = []
+        for part in parts:
+            marks = in_view(getattr(part, "marks", None), view)
+            mask = part_edges(fields[view], marks).field.mask if marks else fields[view].mask
+            maps[view].append(region_map(mask))
+        held[view] = (boundaries[view].source != CODE.ADDITION) & ~free[..., None]
         rays[view] = boundaries[view].directions
     return bound_rings(cameras, maps, held, rays, skeletons.positions, offsets)
-
-
-def _outline_map(field, part, view: str):
-    """The :class:`~.regions.RegionMap` of the edges a part is searched on in a view (its marks applied)."""
-    marks = in_view(getattr(part, "marks", None), view)
-    return region_map(part_edges(field, marks).field.mask if marks else field.mask)
-
-
-def _bound_capped(part, index, cameras, fields, skeletons, boundaries, mesh, ring: int, settings):
-    """A part's mesh after its erosion strokes redrew its caps, bounded by the outlines (:mod:`.hull`)
-    except in each stroke's own view near the cap it draws (the stroke sets the outline there) and where
-    addition strokes set it. Tube vertices pull toward their sample, cap vertices toward their end."""
-    vertices = np.asarray(mesh.vertices)
-    positions = skeletons.positions[index]
-    s = len(positions)
-    tube = np.arange(s).repeat(ring)
-    cap = vertices[s * ring :]
-    nearer_last = ((cap - positions[-1]) ** 2).sum(axis=1) < ((cap - positions[0]) ** 2).sum(axis=1)
-    sample = np.concatenate((tube, np.where(nearer_last, s - 1, 0)))  # (n,) each vertex's centre
-    origins = {view: boundaries[view].origins[index] for view in VIEW_NAMES}
-    maps, held, rays = {}, {}, {}
-    for view in VIEW_NAMES:
-        drawn = redrawn_samples(part, origins, margin=settings.cap_margin_rings + 1, view=view)
-        sides = (boundaries[view].source[index] != CODE.ADDITION) & ~drawn[:, None]  # (s, 2)
-        maps[view] = [_outline_map(fields[view], part, view)]
-        held[view] = sides[sample][None]
-        rays[view] = boundaries[view].directions[index][sample][None]
-    centres = positions[sample]
-    offsets = (vertices - centres)[None, :, None]  # (1, n, 1, 3): one-vertex rings
-    bounded = bound_rings(cameras, maps, held, rays, centres[None], offsets)
-    if bounded is offsets:
-        return mesh
-    return trimesh.Trimesh(centres + bounded[0, :, 0], mesh.faces, process=False, validate=False)
 
 
 def refine_meshes(
@@ -181,7 +156,5 @@ def refine_meshes(
             mesh, warnings = erode_caps(
                 part, index, cameras, skeletons, result.geometry[part.name], result.parts[part.name], ring, settings
             )
-            result.parts[part.name] = _bound_capped(
-                part, index, cameras, fields, skeletons, boundaries, mesh, ring, settings
-            )
+            result.parts[part.name] = mesh
             result.warnings.extend(warnings)
