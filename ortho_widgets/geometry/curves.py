@@ -33,9 +33,30 @@ def catmull_rom_tangents(points: np.ndarray, knots: np.ndarray) -> np.ndarray:
         return np.concatenate((slope, slope))
     tangents = np.empty_like(points)
     tangents[1:-1] = (h[1:] * slope[:-1] + h[:-1] * slope[1:]) / (h[:-1] + h[1:])
-    tangents[0] = slope[0] * (2 * h[0] + h[1]) / (h[0] + h[1]) - slope[1] * h[0] / (h[0] + h[1])
-    tangents[-1] = slope[-1] * (2 * h[-1] + h[-2]) / (h[-2] + h[-1]) - slope[-2] * h[-1] / (h[-2] + h[-1])
+    # both ends at once: the end segment (first, last) and its neighbour (second, second to last)
+    end, inner = h.take(_ENDS, axis=0), h.take(_INNER, axis=0)
+    end_slope, inner_slope = slope.take(_ENDS, axis=0), slope.take(_INNER, axis=0)
+    tangents[_ENDS] = end_slope * (2 * end + inner) / (end + inner) - inner_slope * end / (end + inner)
     return tangents
+
+
+#: the end segments' rows and their neighbours' (for :func:`catmull_rom_tangents`)
+_ENDS, _INNER = np.array([0, -1]), np.array([1, -2])
+
+
+def hermite_weights(s: np.ndarray):
+    """The cubic Hermite basis at (m,) local parameters ``s``: the weights of p0, m0, p1, m1 in the position,
+    then in the derivative (per unit of ``s``); eight (m, 1) float arrays."""
+    s = s[:, None]
+    s2, s3 = s * s, s * s * s
+    position = (2 * s3 - 3 * s2 + 1, s3 - 2 * s2 + s, -2 * s3 + 3 * s2, s3 - s2)
+    derivative = (6 * s2 - 6 * s, 3 * s2 - 4 * s + 1, -6 * s2 + 6 * s, 3 * s2 - 2 * s)
+    return position + derivative
+
+
+def _combine(weights, p0, p1, m0, m1):
+    """``w0 p0 + w1 m0 + w2 p1 + w3 m1`` for the four ``weights`` (broadcasting)."""
+    return weights[0] * p0 + weights[1] * m0 + weights[2] * p1 + weights[3] * m1
 
 
 def hermite_segments(p0, p1, m0, m1, h, s):
@@ -52,13 +73,8 @@ def hermite_segments(p0, p1, m0, m1, h, s):
     -------
     position, derivative : (m, d) float (the derivative per knot unit)
     """
-    s = s[:, None]
-    s2, s3 = s * s, s * s * s
-    position = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * m1
-    derivative = (
-        (6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * m1
-    ) / h[:, None]
-    return position, derivative
+    weights = hermite_weights(s)
+    return _combine(weights[:4], p0, p1, m0, m1), _combine(weights[4:], p0, p1, m0, m1) / h[:, None]
 
 
 class SkeletonCurves:
@@ -91,26 +107,24 @@ class SkeletonCurves:
             spans.append(chords)
         self.segments = np.array([len(points) - 1 for points in sets])  # (c,) per curve
         self._first = np.concatenate(([0], self.segments.cumsum()[:-1]))
-        self._p0, self._p1 = np.concatenate(starts), np.concatenate(ends)
-        self._m0, self._m1, self._h = np.concatenate(out), np.concatenate(into), np.concatenate(spans)
-        # arc length, tabulated DENSITY times per segment
-        n_seg = len(self._h)
-        local = _DENSE_LOCAL
-        index = np.arange(n_seg).repeat(len(local))
-        # (rows by take: numpy's fancy indexing of rows is several times slower)
-        dense, _ = hermite_segments(
-            *(a.take(index, axis=0) for a in (self._p0, self._p1, self._m0, self._m1, self._h)), np.tile(local, n_seg)
-        )
-        dense = dense.reshape(n_seg, len(local), -1)
+        n_seg = int(self.segments.sum())
+        # (4, segments, d): every segment's p0, p1, m0, m1, for one take of a sample's rows
+        self._control = np.empty((4, n_seg, sets[0].shape[1]))
+        for row, pieces in enumerate((starts, ends, out, into)):
+            np.concatenate(pieces, out=self._control[row])
+        self._h = np.concatenate(spans)
+        # arc length, tabulated DENSITY times per segment (the basis there made once: _DENSE_WEIGHTS)
+        dense = _combine(_DENSE_WEIGHTS, *self._control[:, :, None])  # (segments, D + 1, d)
         steps = norm(dense[:, 1:] - dense[:, :-1], axis=-1)  # (segments, D)
-        within = np.concatenate((np.zeros((n_seg, 1)), steps.cumsum(axis=1)), axis=1)
+        within = np.zeros((n_seg, len(_DENSE_LOCAL)))
+        steps.cumsum(axis=1, out=within[:, 1:])
         curve = np.arange(len(sets)).repeat(self.segments)
         before = within[:, -1].cumsum() - within[:, -1]
         arc = (before - before[self._first][curve])[:, None] + within  # (segments, D + 1), from each curve's start
         self.lengths = arc[self._first + self.segments - 1, -1]
         # one monotone table for every curve: curve index + arc fraction -> segment index + local parameter
         self._key = (curve[:, None] + arc / self.lengths[curve][:, None] * (1.0 - 1e-12)).ravel()
-        self._parameter = (np.arange(n_seg)[:, None] + local[None, :]).ravel()
+        self._parameter = (np.arange(n_seg)[:, None] + _DENSE_LOCAL).ravel()
         self._arc = arc
 
     def __len__(self) -> int:
@@ -120,14 +134,15 @@ class SkeletonCurves:
         """(m,) arc-length fractions -> ((c, m, d) positions, (c, m, d) unit tangents) of every curve."""
         t = np.asarray(t, dtype=np.float64)
         c = len(self)
-        query = (np.arange(c)[:, None] + t.clip(0.0, 1.0)[None, :] * (1.0 - 1e-12)).ravel()
+        # (np.minimum/np.maximum: ndarray.clip's Python wrapper costs more)
+        query = (np.arange(c)[:, None] + np.minimum(np.maximum(t, 0.0), 1.0) * (1.0 - 1e-12)).ravel()
         g = np.interp(query, self._key, self._parameter)
         curve = np.arange(c).repeat(len(t))
-        segment = np.floor(g).astype(np.intp).clip(self._first[curve], (self._first + self.segments - 1)[curve])
+        lowest, highest = self._first.take(curve), (self._first + self.segments - 1).take(curve)
+        segment = np.minimum(np.maximum(np.floor(g).astype(np.intp), lowest), highest)
         # (rows by take: numpy's fancy indexing of rows is several times slower)
-        position, derivative = hermite_segments(
-            *(a.take(segment, axis=0) for a in (self._p0, self._p1, self._m0, self._m1, self._h)), g - segment
-        )
+        control = self._control.take(segment, axis=1)
+        position, derivative = hermite_segments(*control, self._h.take(segment), g - segment)
         speed = norm(derivative, axis=1, keepdims=True)
         shape = (c, len(t), position.shape[1])
         return position.reshape(shape), (derivative / np.maximum(speed, 1e-300)).reshape(shape)
@@ -138,9 +153,12 @@ class SkeletonCurves:
         return np.concatenate(([0.0], rows[:, -1])) / self.lengths[index]
 
 
-#: the local parameters of a segment's arc-length tabulation (made once: np.linspace costs more than using it)
+#: the (D + 1,) local parameters of a segment's arc-length tabulation and their four (D + 1, 1) position weights
+#: (made once: np.linspace and the basis cost more than using them)
 _DENSE_LOCAL = np.linspace(0.0, 1.0, SkeletonCurves.DENSITY + 1)
-_DENSE_LOCAL.setflags(write=False)
+_DENSE_WEIGHTS = hermite_weights(_DENSE_LOCAL)[:4]
+for _array in (_DENSE_LOCAL, *_DENSE_WEIGHTS):
+    _array.setflags(write=False)
 
 
 class SkeletonCurve:
