@@ -125,10 +125,15 @@ def ring_offsets(normals, binormals, e1, e2, radii, ring: int) -> np.ndarray:
     offsets : (..., ring, 3) float
     """
     cos, sin = _ring_directions(ring)
-    u = cos[:, None] * normals[..., None, :] + sin[:, None] * binormals[..., None, :]  # (..., ring, 3)
-    x = np.einsum("...ki,...i->...k", u, e1)
-    y = np.einsum("...ki,...i->...k", u, e2)
-    a = np.where(x >= 0, radii[..., 0:1], radii[..., 1:2])
-    b = np.where(y >= 0, radii[..., 2:3], radii[..., 3:4])
+    # ring-first, (ring, ..., 3): the broadcasts' inner loops then run over whole frames, not over 3 coordinates
+    ring_first = (ring,) + (1,) * normals.ndim
+    u = cos.reshape(ring_first) * normals + sin.reshape(ring_first) * binormals
+    x = np.einsum("k...i,...i->k...", u, e1)
+    y = np.einsum("k...i,...i->k...", u, e2)
+    a = np.where(x >= 0, radii[..., 0], radii[..., 1])
+    b = np.where(y >= 0, radii[..., 2], radii[..., 3])
     r = 1.0 / np.sqrt((x / a) ** 2 + (y / b) ** 2)
-    return r[..., None] * u
+    offsets = np.empty(normals.shape[:-1] + (ring, 3))
+    axes = (normals.ndim - 1, *range(normals.ndim - 1), normals.ndim)  # offsets' axes in ring-first order
+    np.multiply(r[..., None], u, out=offsets.transpose(axes))
+    return offsets
