@@ -206,12 +206,11 @@ def rotation_minimizing_frames(tangents: np.ndarray, first_normal: np.ndarray):
     """
     c, s, _ = tangents.shape
     a, b = tangents[:, :-1], tangents[:, 1:]
-    axis = cross(a, b)  # sin(angle) * unit axis
     cos = np.add.reduce(a * b, axis=-1)  # (np.sum's work without its wrapper)
-    # the axis's skew matrix, its zeros in place (fewer steps than stacking nine components)
-    skew = np.zeros((c, s - 1, 3, 3))
-    skew[..., 0, 1], skew[..., 0, 2], skew[..., 1, 2] = -axis[..., 2], axis[..., 1], -axis[..., 0]
-    skew[..., 1, 0], skew[..., 2, 0], skew[..., 2, 1] = axis[..., 2], -axis[..., 1], axis[..., 0]
+    # the skew matrix of a x b (sin(angle) * unit axis): K[i, j] = a_j b_i - a_i b_j, the products' matrix minus
+    # its transpose (fewer steps than a cross product and nine components put in place)
+    products = a[..., None, :] * b[..., :, None]
+    skew = products - products.swapaxes(-1, -2)
     # Rodrigues: R = I + K + K^2 / (1 + cos); antiparallel steps (cos ~ -1) do not occur on sampled curves
     transport = np.empty((c, s, 3, 3))
     transport[:, 0] = _IDENTITY
