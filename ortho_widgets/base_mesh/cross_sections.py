@@ -78,22 +78,18 @@ def quadrant_radii(front: np.ndarray, side: np.ndarray, e1: np.ndarray, e2: np.n
     """
     cos = dot(m_side, e1)
     sin = dot(m_side, e2)
-    a_plus, a_minus = front[..., 0], front[..., 1]
-    flip = sin < 0
-    # distance measured on the +e2 side of the section, and the e1 component of that direction
-    toward_plus = np.where(flip, side[..., 1], side[..., 0])
-    toward_minus = np.where(flip, side[..., 0], side[..., 1])
-    c = np.abs(cos) * np.where(flip, -np.sign(cos), np.sign(cos))  # e1 component of the +e2-side direction
-    a_for_plus = np.where(c >= 0, a_plus, a_minus) * np.abs(cos)
-    a_for_minus = np.where(c >= 0, a_minus, a_plus) * np.abs(cos)
-    s = np.maximum(np.abs(sin), 1e-12)
-    b_plus = np.sqrt(np.maximum(toward_plus**2 - a_for_plus**2, (0.05 * toward_plus) ** 2)) / s
-    b_minus = np.sqrt(np.maximum(toward_minus**2 - a_for_minus**2, (0.05 * toward_minus) ** 2)) / s
-    circular = np.abs(sin) < SAME_AXIS
-    mean_a = 0.5 * (a_plus + a_minus)
-    b_plus = np.where(circular, mean_a, b_plus)
-    b_minus = np.where(circular, mean_a, b_minus)
-    return stack_last((a_plus, a_minus, b_plus, b_minus))
+    abs_cos, abs_sin = np.abs(cos), np.abs(sin)
+    flip = (sin < 0)[..., None]
+    # distances measured on the +e2 and -e2 sides of the section, (..., 2) as the pair (b+, b-) is solved
+    toward = np.where(flip, side[..., ::-1], side)
+    # the +e2-side direction's e1 component (cos, negated where flipped) picks the a it pairs with
+    along_plus = (np.where(flip[..., 0], -cos, cos) >= 0)[..., None]
+    a_for = np.where(along_plus, front, front[..., ::-1]) * abs_cos[..., None]
+    s = np.maximum(abs_sin, 1e-12)[..., None]
+    b = np.sqrt(np.maximum(toward**2 - a_for**2, (0.05 * toward) ** 2)) / s
+    circular = (abs_sin < SAME_AXIS)[..., None]
+    mean_a = 0.5 * (front[..., 0:1] + front[..., 1:2])
+    return np.concatenate((front, np.where(circular, mean_a, b)), axis=-1)
 
 
 @lru_cache(maxsize=16)
