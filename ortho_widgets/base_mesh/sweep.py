@@ -47,5 +47,9 @@ def tube_vertices(centres: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     -------
     vertices : (samples * ring + 2, 3) float
     """
-    rings = (centres[:, None, :] + offsets).reshape(-1, 3)
-    return np.concatenate((rings, centres[[0, -1]]))
+    samples, ring, _ = offsets.shape
+    vertices = np.empty((samples * ring + 2, 3))
+    # (the rings summed in place and the cap centres set: a concatenation copies them again)
+    np.add(centres[:, None, :], offsets, out=vertices[:-2].reshape(samples, ring, 3))
+    vertices[-2], vertices[-1] = centres[0], centres[-1]
+    return vertices
