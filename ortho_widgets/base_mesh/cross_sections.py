@@ -33,20 +33,20 @@ def pole_directions(tangents: np.ndarray):
     m_front, m_side : (..., 3) unit vectors perpendicular to the tangents
     """
     tx, ty, tz = tangents[..., 0], tangents[..., 1], tangents[..., 2]
-    end_on_front = np.hypot(tx, ty)[..., None] < END_ON
-    end_on_side = np.hypot(ty, tz)[..., None] < END_ON
+    end_on_front = np.hypot(tx, ty) < END_ON
+    end_on_side = np.hypot(ty, tz) < END_ON
     # unit(T x (0, 0, 1)) = unit((ty, -tx, 0)) and unit(T x (1, 0, 0)) = unit((0, tz, -ty)), per coordinate
     # (the same arithmetic: the zero coordinate adds nothing to the squared length)
-    zero = np.zeros_like(tx)
+    zero = np.zeros(tx.shape)  # (np.zeros_like's Python wrapper costs more)
     front_length, side_length = _length(ty, tx), _length(tz, ty)
     m_front = stack_last((ty / front_length, -tx / front_length, zero))
     m_side = stack_last((zero, tz / side_length, -ty / side_length))
     # a view that looks along the skeleton sees the whole section: it measures the direction
     # perpendicular to the other view's, in the section plane
     if end_on_front.any():
-        m_front = np.where(end_on_front, unit(cross(tangents, m_side)), m_front)
+        m_front = np.where(end_on_front[..., None], unit(cross(tangents, m_side)), m_front)
     if end_on_side.any():
-        m_side = np.where(end_on_side, unit(cross(tangents, m_front)), m_side)
+        m_side = np.where(end_on_side[..., None], unit(cross(tangents, m_front)), m_side)
     return m_front, m_side
 
 
