@@ -33,20 +33,20 @@ def pole_directions(tangents: np.ndarray):
     m_front, m_side : (..., 3) unit vectors perpendicular to the tangents
     """
     tx, ty, tz = tangents[..., 0], tangents[..., 1], tangents[..., 2]
-    end_on_front = np.hypot(tx, ty)[..., None] < END_ON
-    end_on_side = np.hypot(ty, tz)[..., None] < END_ON
+    end_on_front = np.hypot(tx, ty) < END_ON
+    end_on_side = np.hypot(ty, tz) < END_ON
     # unit(T x (0, 0, 1)) = unit((ty, -tx, 0)) and unit(T x (1, 0, 0)) = unit((0, tz, -ty)), per coordinate
     # (the same arithmetic: the zero coordinate adds nothing to the squared length)
-    zero = np.zeros_like(tx)
+    zero = np.zeros(tx.shape)  # (np.zeros_like's Python wrapper costs more)
     front_length, side_length = _length(ty, tx), _length(tz, ty)
     m_front = stack_last((ty / front_length, -tx / front_length, zero))
     m_side = stack_last((zero, tz / side_length, -ty / side_length))
     # a view that looks along the skeleton sees the whole section: it measures the direction
     # perpendicular to the other view's, in the section plane
     if end_on_front.any():
-        m_front = np.where(end_on_front, unit(cross(tangents, m_side)), m_front)
+        m_front = np.where(end_on_front[..., None], unit(cross(tangents, m_side)), m_front)
     if end_on_side.any():
-        m_side = np.where(end_on_side, unit(cross(tangents, m_front)), m_side)
+        m_side = np.where(end_on_side[..., None], unit(cross(tangents, m_front)), m_side)
     return m_front, m_side
 
 
@@ -78,22 +78,18 @@ def quadrant_radii(front: np.ndarray, side: np.ndarray, e1: np.ndarray, e2: np.n
     """
     cos = dot(m_side, e1)
     sin = dot(m_side, e2)
-    a_plus, a_minus = front[..., 0], front[..., 1]
-    flip = sin < 0
-    # distance measured on the +e2 side of the section, and the e1 component of that direction
-    toward_plus = np.where(flip, side[..., 1], side[..., 0])
-    toward_minus = np.where(flip, side[..., 0], side[..., 1])
-    c = np.abs(cos) * np.where(flip, -np.sign(cos), np.sign(cos))  # e1 component of the +e2-side direction
-    a_for_plus = np.where(c >= 0, a_plus, a_minus) * np.abs(cos)
-    a_for_minus = np.where(c >= 0, a_minus, a_plus) * np.abs(cos)
-    s = np.maximum(np.abs(sin), 1e-12)
-    b_plus = np.sqrt(np.maximum(toward_plus**2 - a_for_plus**2, (0.05 * toward_plus) ** 2)) / s
-    b_minus = np.sqrt(np.maximum(toward_minus**2 - a_for_minus**2, (0.05 * toward_minus) ** 2)) / s
-    circular = np.abs(sin) < SAME_AXIS
-    mean_a = 0.5 * (a_plus + a_minus)
-    b_plus = np.where(circular, mean_a, b_plus)
-    b_minus = np.where(circular, mean_a, b_minus)
-    return stack_last((a_plus, a_minus, b_plus, b_minus))
+    abs_cos, abs_sin = np.abs(cos), np.abs(sin)
+    flip = (sin < 0)[..., None]
+    # distances measured on the +e2 and -e2 sides of the section, (..., 2) as the pair (b+, b-) is solved
+    toward = np.where(flip, side[..., ::-1], side)
+    # the +e2-side direction's e1 component (cos, negated where flipped) picks the a it pairs with
+    along_plus = (np.where(flip[..., 0], -cos, cos) >= 0)[..., None]
+    a_for = np.where(along_plus, front, front[..., ::-1]) * abs_cos[..., None]
+    s = np.maximum(abs_sin, 1e-12)[..., None]
+    b = np.sqrt(np.maximum(toward**2 - a_for**2, (0.05 * toward) ** 2)) / s
+    circular = (abs_sin < SAME_AXIS)[..., None]
+    mean_a = 0.5 * (front[..., 0:1] + front[..., 1:2])
+    return np.concatenate((front, np.where(circular, mean_a, b)), axis=-1)
 
 
 @lru_cache(maxsize=16)
@@ -125,10 +121,15 @@ def ring_offsets(normals, binormals, e1, e2, radii, ring: int) -> np.ndarray:
     offsets : (..., ring, 3) float
     """
     cos, sin = _ring_directions(ring)
-    u = cos[:, None] * normals[..., None, :] + sin[:, None] * binormals[..., None, :]  # (..., ring, 3)
-    x = np.einsum("...ki,...i->...k", u, e1)
-    y = np.einsum("...ki,...i->...k", u, e2)
-    a = np.where(x >= 0, radii[..., 0:1], radii[..., 1:2])
-    b = np.where(y >= 0, radii[..., 2:3], radii[..., 3:4])
+    # ring-first, (ring, ..., 3): the broadcasts' inner loops then run over whole frames, not over 3 coordinates
+    ring_first = (ring,) + (1,) * normals.ndim
+    u = cos.reshape(ring_first) * normals + sin.reshape(ring_first) * binormals
+    x = np.einsum("k...i,...i->k...", u, e1)
+    y = np.einsum("k...i,...i->k...", u, e2)
+    a = np.where(x >= 0, radii[..., 0], radii[..., 1])
+    b = np.where(y >= 0, radii[..., 2], radii[..., 3])
     r = 1.0 / np.sqrt((x / a) ** 2 + (y / b) ** 2)
-    return r[..., None] * u
+    offsets = np.empty(normals.shape[:-1] + (ring, 3))
+    axes = (normals.ndim - 1, *range(normals.ndim - 1), normals.ndim)  # offsets' axes in ring-first order
+    np.multiply(r[..., None], u, out=offsets.transpose(axes))
+    return offsets
