@@ -55,6 +55,8 @@ _STEP = 0.5
 _PROBES = np.array([0.0, -0.75, 0.75])
 #: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
 _END_ON = 0.9
+#: the signs of the two sides' rays: +m, -m
+_SIDES = np.array([1.0, -1.0])
 
 
 def _rows(values: np.ndarray, index) -> np.ndarray:
@@ -104,7 +106,6 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
     for p, regions in enumerate(maps):
         if among is None or among[p]:
             groups.setdefault(id(regions), []).append(p)
-    sign = np.array([1.0, -1.0])
     for members in groups.values():
         regions = maps[members[0]]
         o, d, along = (_rows(a, members) for a in (origins, directions, distance))
@@ -114,7 +115,7 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
         enclosed = regions.enclosed(region)
         # a line the part's rays meet on both sides of one sample surrounds the skeleton: an outline
         # ((k, s, 2) arrays per coordinate: numpy loops slowly over a trailing axis of length 2)
-        dx, dy = d[..., :1] * sign, d[..., 1:] * sign
+        dx, dy = d[..., :1] * _SIDES, d[..., 1:] * _SIDES
         found = _ink_labels(regions, (o[..., :1] + along * dx, o[..., 1:] + along * dy), (dx, dy))
         both = (found[..., 0] == found[..., 1]) & (found[..., 0] > 0)
         rows, samples = both.nonzero()
@@ -332,7 +333,7 @@ def refine_view(
     field : the view's edges
     parts : the c document parts, in the order of ``boundaries``
     boundaries : the view's :class:`ViewBoundaries`, distance holding each part's first hits
-        (:func:`first_hits` done); distance and source are updated
+        (:func:`first_hits` done) and first a copy of them; distance and source are updated
     positions, tangents : (c, s, 3) float, skeleton samples (world) and their unit tangents
     other_widths : (c,) float, each part's width in the other view (world units, NaN if unknown)
     capped : (c, s) bool, samples inside a cap that an erosion stroke redraws
@@ -395,15 +396,12 @@ def refine_view(
         width_ratio=settings.twin_width_ratio,
         among=~frozen,  # a frozen part's row is never read
     )
-    points = vb.points()
-    # (c, 2, 3 s): numpy reduces slowly over a middle axis followed by a short one
-    extent = np.concatenate((points.reshape(c, -1, 2), vb.origins), axis=1).transpose(0, 2, 1).copy()
-    lo, hi = np.fmin.reduce(extent, axis=2), np.fmax.reduce(extent, axis=2)  # NaN (no hit) ignored
+    lo, hi = _boxes(vb.origins, vb.directions, vb.distance)
     occluders = occluder_matrix(
         lo, hi, depth.min(axis=1), depth.max(axis=1), twin, tolerance=settings.outline_tolerance_px, margin=margin
     )
     # an end section seen obliquely: its depth half-width times how much the tangent points at the camera
-    tilt = np.abs(tangents[:, [0, -1]] @ toward)
+    tilt = np.abs(tangents.take([0, -1], axis=1) @ toward)  # (take: fancy indexing copies slower)
     # an unknown (NaN) width as 0: np.nan_to_num in fewer steps (a width, a median of hits, is never infinite)
     known_widths = np.where(np.isnan(other_widths), 0.0, other_widths)
     end_height = 0.5 * known_widths[:, None] * tilt * camera.pixels_per_unit
@@ -421,25 +419,27 @@ def refine_view(
         return silhouettes[q]
 
     # nearest part first; a part with nothing to pass and no strokes keeps its first hits
-    probes = {
-        p: np.concatenate((points[p][found], depth[p].take(found.nonzero()[0])[:, None]), axis=1)
-        for p in (~frozen).nonzero()[0]
-        for found in [np.isfinite(vb.distance[p])]
-    }
-    first_stray = [not is_frozen[p] and stray[p][labels[p]].any() for p in range(c)]
+    probes = {}
     for p in turn_order(depth).tolist():
         if is_frozen[p]:
             settled_turns.add(p)
             silhouettes.pop(p, None)
             continue
         if not (
-            first_stray[p] or occluders[p].any() or edges[p] is not None or additions[p] or caps[p] or capped[p].any()
+            stray[p][labels[p]].any()
+            or occluders[p].any()
+            or edges[p] is not None
+            or additions[p]
+            or caps[p]
+            or capped[p].any()
         ):
-            continue  # its probes: its first hits
+            # its probes: its first hits
+            hits = vb.distance[p].reshape(-1)
+            probes[p] = _probes(rays_o[p], rays_d[p], hits, depth[p].repeat(2), np.isfinite(hits).nonzero()[0])[1]
+            continue
         others = Silhouettes.concatenate(silhouette(q) for q in occluders[p].nonzero()[0])
         doubles = Silhouettes.concatenate(silhouette(q) for q in twin[p].nonzero()[0])
         estimate = 0.5 * other_widths[p] * camera.pixels_per_unit
-        before = vb.distance[p].copy()
         distance, passed, span, probes[p] = _march_part(
             fields[p],
             maps[p],
@@ -506,10 +506,10 @@ def refine_view(
                 vb.source[p],
                 window=settings.addition_window,
             )
-        after = vb.distance[p]
-        # (np.array_equal with equal_nan, without its wrapper's cost)
-        if not ((before == after) | (np.isnan(before) & np.isnan(after))).all():
-            silhouettes.pop(p, None)  # its silhouette changed: recomputed if it hides a later part
+        # its silhouette changed (in any bit: at worst the same one is made again): recomputed if it hides
+        # a later part (vb.first: the first hits its turn began with)
+        if vb.distance[p].tobytes() != vb.first[p].tobytes():
+            silhouettes.pop(p, None)
     if settled_turns:
         vb.distance[frozen], vb.source[frozen] = settled[0][frozen], settled[1][frozen]
 
@@ -529,6 +529,28 @@ def refine_view(
             probes[p][:, 2],
         )
     return warnings
+
+
+def _boxes(origins, directions, distance) -> tuple[np.ndarray, np.ndarray]:
+    """(c, 2) each part's pixel box (low and high corner) around its (c, s, 2) skeleton ``origins`` and the
+    first hits ``distance`` (c, s, 2) along its ``directions`` (c, s, 2) (+m) and their opposite (NaN: none)."""
+    c, s = origins.shape[:2]
+    # (c, 2 coordinates, ...): numpy reduces slowly over a middle axis followed by a short one
+    origins, directions = origins.transpose(0, 2, 1), directions.transpose(0, 2, 1)
+    along = (_SIDES * distance).transpose(0, 2, 1)  # (c, 2 sides, s)
+    extent = np.empty((c, 2, 3, s))  # the hits on either side, then the skeleton (np.concatenate: slower)
+    np.add(origins[:, :, None], along[:, None] * directions[:, :, None], out=extent[:, :, :2])
+    extent[:, :, 2] = origins
+    extent = extent.reshape(c, 2, 3 * s)
+    return np.fmin.reduce(extent, axis=2), np.fmax.reduce(extent, axis=2)  # NaN (no hit) ignored
+
+
+def _probes(origins, directions, distance, depth, ray) -> tuple[tuple[np.ndarray, np.ndarray], np.ndarray]:
+    """The hits of the rays ``ray`` ((k,) int) of one part, as (x, y) (each (k,)), and as probes: (k, 3) pixel
+    x, y and the depth of their ray's skeleton sample; ``origins``, ``directions`` (r, 2), ``distance`` and
+    ``depth`` (r,) of all its rays."""
+    hits = ray_points(_rows(origins, ray), _rows(directions, ray), distance.take(ray))
+    return hits, stack_last((*hits, depth.take(ray)))
 
 
 def _march_part(
@@ -580,13 +602,12 @@ def _march_part(
         ray = pending.nonzero()[0]
         if not ray.size:
             break
-        ray_directions = _rows(directions, ray)
-        hits = ray_points(_rows(origins, ray), ray_directions, distance[ray])  # (x, y)
-        probes.append(stack_last((*hits, depth.take(ray))))
+        hits, asked = _probes(origins, directions, distance, depth, ray)
+        probes.append(asked)
         if crossing == 0:
             ink = first_labels.take(ray)
         else:
-            ink = _ink_labels(regions, hits, (ray_directions[:, 0], ray_directions[:, 1]))
+            ink = _ink_labels(regions, hits, _rows(directions, ray).T)
         skip = stray[ink]
         hidden = np.zeros(len(ray), bool)
         if len(others):
