@@ -101,11 +101,11 @@ class RegionMap:
 
     def ink_at(self, points) -> np.ndarray:
         """(...) ink labels under (..., 2) pixel points (or (x, y)); 0 on paper, off the image or at NaN points."""
-        return self.ink.ravel()[self._pixels(points)]
+        return self.ink.ravel().take(self._pixels(points))  # (take: fancy indexing is slower)
 
     def paper_at(self, points) -> np.ndarray:
         """(...) paper labels under (..., 2) pixel points; the outside off the image, 0 on ink."""
-        return self.paper.ravel()[self._pixels(points)]
+        return self.paper.ravel().take(self._pixels(points))
 
     @cached_property
     def classes(self) -> np.ndarray:
@@ -118,11 +118,6 @@ class RegionMap:
     def classes_at(self, points) -> np.ndarray:
         """(...) :attr:`classes` under (..., 2) pixel points (or (x, y)); :data:`OUTSIDE` off the image."""
         return self.classes.ravel().take(self._pixels(points))
-
-    def labels_at(self, points) -> tuple[np.ndarray, np.ndarray]:
-        """(...) ink and paper labels under (..., 2) pixel points: :meth:`ink_at` and :meth:`paper_at`."""
-        index = self._pixels(points)
-        return self.ink.ravel()[index], self.paper.ravel()[index]
 
     def part_regions(self, origins, *, share: float, min_seeds: int) -> np.ndarray:
         """Which paper components make up each part's region.

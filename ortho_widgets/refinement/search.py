@@ -43,7 +43,7 @@ from .additions import apply_additions
 from .contacts import DEPTH_DECIMALS, ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
 from .marks import part_edges
 from .occlusion import Silhouettes, covered, hidden_hits, medians, part_silhouette, polyline_distance, twins
-from .regions import RegionMap, region_map
+from .regions import INK, OUTSIDE, RegionMap, region_map
 from .settings import RefinementSettings
 
 #: (px) a resumed march starts this far past the ink it leaves: beyond the reach of the march's own
@@ -209,10 +209,10 @@ def pass_dips(
     limit = (1.0 + settings.dip_tolerance) * target + _PAST_INK
     # read from the dip's own line (the first run of ink) to the limit
     along = hit[:, None] + np.arange(0.0, float((limit - hit).max()) + _STEP, _STEP)[None, :]
-    ink, paper = regions.labels_at(ray_points(_rows(origins, ray), _rows(directions, ray), along))
-    ink = (ink > 0) & (along <= limit[:, None])
-    # (the paper before the ray first reaches the outside: one negation fewer than its complement)
-    drawing = np.logical_and.accumulate(paper != regions.root, axis=1)
+    classes = regions.classes_at(ray_points(_rows(origins, ray), _rows(directions, ray), along))
+    # the ink up to the limit, before the ray first reaches the outside: a line that begins past it is not
+    # passed to, and one that begins before it ends before it (the outside is paper)
+    ink = (classes == INK) & (along <= limit[:, None]) & np.logical_and.accumulate(classes != OUTSIDE, axis=1)
     off_ink = ~ink  # (made once for both shifts)
     begins, ends = ink.copy(), ink  # (ink's values are not read again)
     begins[:, 1:] &= off_ink[:, :-1]
@@ -222,7 +222,7 @@ def pass_dips(
     begun += np.arange(0, along.size, along.shape[1])[:, None]
     centre = 0.5 * (along.ravel().take(begun) + along)
     crossed = begins.cumsum(axis=1)  # the dip's own line is the first
-    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None]) & drawing.ravel().take(begun)
+    good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None])
     good &= (crossed >= 2) & (crossed <= settings.max_crossings + 1)
     found = good.any(axis=1)
     distance[ray[found]] = centre[found, good[found].argmax(axis=1)]
