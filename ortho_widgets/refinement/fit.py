@@ -78,11 +78,12 @@ def _across(values: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(values.transpose(0, 2, 1))
 
 
-def _facing(pair: np.ndarray, up: np.ndarray) -> np.ndarray:
-    """(p, 2, s) values of a pair of semi-axes (a+, a-) or (b+, b-) -> the (p, 2, s) ones each side ray of the
-    side view faces (side +m_side, side -m_side), given (p, 1, s) whether the ray's +m_side leans to the
-    pair's + half (cos >= 0 for a, sin >= 0 for b). The same swap maps the sides' values back to the pair's."""
-    return np.where(up, pair, pair[:, ::-1])
+def _facing(pairs: np.ndarray, up: np.ndarray) -> np.ndarray:
+    """(p, 2, 2, s) semi-axes, the pairs (a+, a-) and (b+, b-), -> the (p, 2, 2, s) ones each side ray of the
+    side view faces (a and b toward side +m_side, then toward -m_side), given (p, 2, 1, s) whether the ray's
+    +m_side leans to each pair's + half (cos >= 0 for a, sin >= 0 for b). The same swap maps the sides'
+    values back to the pairs'."""
+    return np.where(up, pairs, pairs[:, :, ::-1])
 
 
 def fit_radii(
@@ -108,10 +109,11 @@ def fit_radii(
         return radii.copy()
     basis = spline_basis(s)
     e1, e2 = skeletons.axes
-    # every array below is laid out (c, k, s): one profile along the skeleton per semi-axis or side
+    # every array below is laid out (c, k, s): one profile along the skeleton per semi-axis or side, and the
+    # side view's terms (c, 2, 2, s): a then b, each toward +m_side then -m_side (one operation serves both)
     cos, sin = dot(skeletons.m_side, e1)[:, None, :], dot(skeletons.m_side, e2)[:, None, :]  # (c, 1, s)
-    cos_up, sin_up = cos >= 0, sin >= 0
-    cos_sq, sin_sq = cos**2, sin**2
+    leans = np.concatenate((cos, sin), axis=1)[:, :, None]  # (c, 2, 1, s): a's factor cos, b's sin
+    leans_up, leans_sq = leans >= 0, leans**2
     target, weight, floors, floor_weight = {}, {}, {}, {}
     for view in VIEW_NAMES:
         target[view], weight[view], bound, bound_weight = _view_terms(boundaries[view], settings)
@@ -125,8 +127,8 @@ def fit_radii(
 
     def contours(current):
         """(c, 2, s) per view: where the section's contour lies along ±m_v (world units)."""
-        a, b = _facing(current[:, :2], cos_up), _facing(current[:, 2:], sin_up)
-        return {"front": current[:, :2], "side": np.hypot(a * cos, b * sin)}
+        along = _facing(current.reshape(c, 2, 2, s), leans_up) * leans  # a cos, b sin
+        return {"front": current[:, :2], "side": np.hypot(along[:, 0], along[:, 1])}
 
     def sweep(current, parts):
         """One Gauss-Newton sweep: the side support linearised, then a batch of P-spline fits of ``parts`` (a
@@ -134,28 +136,29 @@ def fit_radii(
         front_w, front_d = weight["front"][parts], target["front"][parts]
         p = len(front_w)
         side_w, side_d = weight["side"][parts], target["side"][parts]
-        up = {"a": cos_up[parts], "b": sin_up[parts]}
-        own = {"a": _facing(current[parts, :2], up["a"]), "b": _facing(current[parts, 2:], up["b"])}
-        factor_sq = {"a": cos_sq[parts], "b": sin_sq[parts]}
-        support = np.maximum(np.hypot(own["a"] * cos[parts], own["b"] * sin[parts]), 1e-12)
+        up = leans_up[parts]
         # each side sample informs the a and the b of the quadrant it faces (the two sides of a sample face
         # different quadrants: a+ and a-, b+ and b-)
-        gain_w, gain_v = {}, {}
-        slopes = {axis: own[axis] * factor_sq[axis] / support for axis in ("a", "b")}
+        own = _facing(current[parts].reshape(p, 2, 2, s), up)
+        along = own * leans[parts]
+        support = np.maximum(np.hypot(along[:, 0], along[:, 1]), 1e-12)  # (p, 2, s)
+        slopes = own * leans_sq[parts] / support[:, None]
+        slopes_sq = slopes**2
         # the residual is shared between a and b by their slopes (the least-norm step): each taking all of it
         # would, where both inform the support, overshoot it twice over
-        total = slopes["a"] ** 2 + slopes["b"] ** 2
-        for axis, slope in slopes.items():
-            informative = np.abs(slope) > _FLAT
-            share = np.where(informative, slope**2 / np.where(total > 0, total, 1.0), 0.0)
-            w = np.where(informative, side_w * slope**2, 0.0)
-            z = own[axis] + share * (side_d - support) / np.where(informative, slope, 1.0)
-            gain_w[axis], gain_v[axis] = _facing(w, up[axis]), _facing(w * z, up[axis])
-        weights, values = np.empty((p, 4, s)), np.empty((p, 4, s))
-        np.add(front_w + prior_w, gain_w["a"], out=weights[:, :2])
-        np.add(prior_w, gain_w["b"], out=weights[:, 2:])
-        np.add(front_w * front_d + prior_values[parts, :2], gain_v["a"], out=values[:, :2])
-        np.add(prior_values[parts, 2:], gain_v["b"], out=values[:, 2:])
+        total = slopes_sq[:, 0] + slopes_sq[:, 1]
+        total = np.where(total > 0, total, 1.0)  # (the shares' divisor: 0 only where neither slope informs)
+        informative = np.abs(slopes) > _FLAT
+        share = np.where(informative, slopes_sq / total[:, None], 0.0)
+        w = np.where(informative, side_w[:, None] * slopes_sq, 0.0)
+        z = own + share * (side_d - support)[:, None] / np.where(informative, slopes, 1.0)
+        # (p, 4, s) the gains of a+, a-, b+, b- plus the front view's and the prior's terms
+        weights = _facing(w, up).reshape(p, 4, s)
+        values = _facing(w * z, up).reshape(p, 4, s)
+        weights[:, :2] += front_w + prior_w
+        weights[:, 2:] += prior_w
+        values[:, :2] += front_w * front_d + prior_values[parts, :2]
+        values[:, 2:] += prior_values[parts, 2:]
         # past a profile's first and last measured sample (a tip whose ray starts on the outline, a cap)
         # the section holds on to the base mesh's value instead of following the spline's trend
         measured = weights > 2.0 * prior_w

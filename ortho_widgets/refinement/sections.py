@@ -67,8 +67,7 @@ class SplineBasis:
         values = np.where(weights > 0, values, 0.0)
         weighted = self.design.T[None, :, :] * weights[:, None, :]  # (b, n, s)
         normal = weighted @ self.design + smoothing * self.penalty
-        rhs = (weighted @ values[:, :, None])[..., 0]
-        return np.linalg.solve(normal, rhs[..., None])[..., 0]
+        return np.linalg.solve(normal, weighted @ values[:, :, None])[..., 0]
 
     def evaluate(self, coefficients) -> np.ndarray:
         """(b, n) coefficients -> (b, s) values at the samples."""
