@@ -478,11 +478,11 @@ def fill_missing(distance: np.ndarray, t: np.ndarray):
     filled : (c, s, 2) float, NaN only where a whole (part, side) had nothing
     """
     filled = distance.copy()
-    c = distance.shape[0]
-    for part in range(c):
-        for side in range(2):
-            column = filled[part, :, side]
-            found = ~np.isnan(column)
-            if found.any() and not found.all():
-                column[~found] = np.interp(t[~found], t[found], column[found])
+    missing = np.isnan(distance)
+    # the (part, side) profiles with some samples found and some not, found in one pass over all of them
+    gapped = missing.any(axis=1) & ~missing.all(axis=1)  # (c, 2)
+    for part, side in zip(*gapped.nonzero(), strict=True):
+        column, gaps = filled[part, :, side], missing[part, :, side]
+        found = ~gaps
+        column[gaps] = np.interp(t[gaps], t[found], column[found])
     return filled
