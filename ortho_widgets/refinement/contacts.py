@@ -21,7 +21,7 @@ Pixel ``(x, y)``: x right, y down. Depths are world units toward the camera, lar
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import lru_cache
 
 import numpy as np
 
@@ -60,12 +60,6 @@ class Contacts:
     final: Silhouettes
     probes: np.ndarray
     probe_depth: np.ndarray
-
-    @cached_property
-    def silhouettes(self) -> tuple[Silhouettes, np.ndarray]:
-        """Its first and final silhouettes in one, and each quadrilateral's group ((m,) int: 0 first, 1 final)."""
-        group = np.repeat(np.arange(2, dtype=np.intp), [len(self.first), len(self.final)])
-        return Silhouettes.concatenate([self.first, self.final]), group
 
 
 def turn_order(depth, *, index=None) -> np.ndarray:
@@ -106,19 +100,30 @@ def occluder_matrix(lo, hi, depth_low, depth_high, twin, *, tolerance: float, ma
     twin : (c, c) bool, twins never hide each other
     tolerance : pixels added to every box; margin : world units by which q must come nearer
     """
-    occluders = may_hide(lo, hi, depth_low, lo, hi, depth_high, tolerance=tolerance, margin=margin) & ~twin
+    lo, hi, depth_low, depth_high = (np.asarray(a) for a in (lo, hi, depth_low, depth_high))
+    occluders = may_hide(  # p along the rows, q along the columns
+        lo[:, None],
+        hi[:, None],
+        depth_low[:, None],
+        lo[None],
+        hi[None],
+        depth_high[None],
+        tolerance=tolerance,
+        margin=margin,
+    )
+    occluders &= ~twin
     np.fill_diagonal(occluders, False)
     return occluders
 
 
-def may_hide(lo, hi, depth_low, lo_by, hi_by, depth_high_by, *, tolerance: float, margin: float) -> np.ndarray:
-    """(n, m) bool: ``[p, q]`` when part q of m others may hide part p of n: their pixel boxes (``lo``,
-    ``hi``, (n, 2) and (m, 2)), widened by ``tolerance``, overlap and q comes nearer than p by more than
-    ``margin`` somewhere (``depth_high_by`` (m,) against ``depth_low`` (n,))."""
-    lo, hi = np.asarray(lo) - tolerance, np.asarray(hi) + tolerance
-    lo_by, hi_by = np.asarray(lo_by) - tolerance, np.asarray(hi_by) + tolerance
-    overlap = (lo[:, None] <= hi_by[None]).all(axis=-1) & (hi[:, None] >= lo_by[None]).all(axis=-1)
-    return overlap & (np.asarray(depth_high_by)[None, :] > np.asarray(depth_low)[:, None] + margin)
+def may_hide(lo, hi, depth_low, lo_by, hi_by, depth_high_by, *, tolerance: float, margin) -> np.ndarray:
+    """bool, of the operands' broadcast shape: whether part q may hide part p: their pixel boxes (``lo``,
+    ``hi`` of p and ``lo_by``, ``hi_by`` of q, (..., 2) float), widened by ``tolerance``, overlap and q comes
+    nearer than p by more than ``margin`` somewhere (``depth_high_by`` of q against ``depth_low`` of p)."""
+    # (logical_and.reduce: ndarray.all's wrapper costs more than the test)
+    overlap = np.logical_and.reduce(lo - tolerance <= hi_by + tolerance, axis=-1)
+    overlap &= np.logical_and.reduce(hi + tolerance >= lo_by - tolerance, axis=-1)
+    return overlap & (depth_high_by > depth_low + margin)
 
 
 def readers(
@@ -161,9 +166,7 @@ def readers_in_views(candidates, positions, before, after, settings: RefinementS
     flat = [c for view in candidates for c in view]
     rows = tuple(positions) * len(candidates)
     was, now = (_answers(flat, rows, state, settings, tuple(margins)) for state in (before, after))
-    batch = _stacked(flat)
-    owner = np.concatenate((batch.probe_owner, batch.probe_owner, batch.origin_owner))  # :func:`_answers`' layout
-    return np.bincount(owner[was != now] % n, minlength=n) > 0
+    return np.bincount(_stacked(flat).answer_owner.compress(was != now) % n, minlength=n) > 0
 
 
 @dataclass(frozen=True)
@@ -176,6 +179,7 @@ class _Stacked:
     origins: np.ndarray
     depth: np.ndarray
     origin_owner: np.ndarray
+    answer_owner: np.ndarray  # the candidate of each of :func:`_answers`' answers
     rows: np.ndarray  # (n, s, 2) skeleton samples
     width: np.ndarray
     lo: np.ndarray
@@ -195,21 +199,26 @@ def _stacked(candidates) -> _Stacked:
 
 def _stack(candidates) -> _Stacked:
     index = np.arange(len(candidates))
-    depth = [c.depth for c in candidates]
+    probe_owner = np.repeat(index, [len(c.probes) for c in candidates])
+    origin_owner = np.repeat(index, [len(c.origins) for c in candidates])
+    rows = np.array([c.origins for c in candidates])
+    depth = np.array([c.depth for c in candidates])  # (n, s)
     return _Stacked(
         np.concatenate([c.probes for c in candidates]),
         np.concatenate([c.probe_depth for c in candidates]),
-        np.repeat(index, [len(c.probes) for c in candidates]),
-        np.concatenate([c.origins for c in candidates]),
-        np.concatenate(depth),
-        np.repeat(index, [len(c.origins) for c in candidates]),
-        np.stack([c.origins for c in candidates]),
+        probe_owner,
+        rows.reshape(-1, 2),
+        depth.reshape(-1),
+        origin_owner,
+        np.concatenate((probe_owner, probe_owner, origin_owner)),
+        rows,
         np.array([c.width for c in candidates]),
-        np.stack([c.lo for c in candidates]),
-        np.stack([c.hi for c in candidates]),
-        np.array([d.min() for d in depth]),
-        np.array([d.max() for d in depth]),
-        np.array([d.mean() for d in depth]),
+        np.array([c.lo for c in candidates]),
+        np.array([c.hi for c in candidates]),
+        # per row at once, as ndarray.min, max and mean compute each row (a mean: a sum, then a division)
+        np.minimum.reduce(depth, axis=1),
+        np.maximum.reduce(depth, axis=1),
+        np.add.reduce(depth, axis=1) / depth.shape[1],
     )
 
 
@@ -233,49 +242,62 @@ def _answers(candidates, positions: tuple, state, settings: RefinementSettings, 
 def _new_answers(candidates, positions: tuple, state, settings: RefinementSettings, margins: tuple) -> np.ndarray:
     parts, position = state
     batch = _stacked(candidates)
-    probes, origins, probe_owner, origin_owner = batch.probes, batch.origins, batch.probe_owner, batch.origin_owner
-    hidden, doubled, origin_hidden = (np.zeros(len(a), bool) for a in (probes, probes, origins))
-    if parts is not None:
-        view = np.repeat(np.arange(len(parts)), len(candidates) // len(parts))  # each candidate's view
-        margin = np.asarray(margins, dtype=np.float64).take(view)
-        occluder, twin, sees_first = _relations(batch, positions, parts, position, view, margin, settings)
-        involved = occluder | twin  # a candidate q may neither hide nor twin reads nothing of it
-        # in each view, a candidate whose turn comes first sees the part's first silhouette, the others
-        # its final one: every question in one call, each hit against its view's and turn's group
-        pieces = [c.silhouettes for c in parts]
-        silhouettes = Silhouettes.concatenate(piece[0] for piece in pieces)
-        quad_group = np.concatenate([2 * v + piece[1] for v, piece in enumerate(pieces)])
-        group = 2 * view + ~sees_first
-        at = np.flatnonzero(involved[probe_owner])
-        owner = probe_owner[at]
-        inside, nearer = coverage(
-            probes[at],
-            silhouettes,
-            tolerance=settings.outline_tolerance_px,
-            nearer_than=batch.probe_depth[at] + margin[owner],
-            groups=(group[owner], quad_group),
-        )
-        hidden[at], doubled[at] = nearer & occluder[owner], inside & twin[owner]
-        at = np.flatnonzero(occluder[origin_owner])
-        owner = origin_owner[at]
-        origin_hidden[at] = coverage(
-            origins[at],
-            silhouettes,
-            tolerance=ROUND_OFF_PX,
-            nearer_than=batch.depth[at] + margin[owner],
-            groups=(group[owner], quad_group),
-        )[1]
-    return np.concatenate((hidden, doubled, origin_hidden))
+    k = len(batch.probes)
+    answers = np.zeros(2 * k + len(batch.origins), bool)
+    if parts is None:
+        return answers
+    hidden, doubled, origin_hidden = answers[:k], answers[k : 2 * k], answers[2 * k :]  # (views: filled in place)
+    view, margin = _layout(margins, len(candidates) // len(parts))
+    occluder, twin, sees_first = _relations(batch, positions, parts, position, view, margin, settings)
+    involved = occluder | twin  # a candidate q may neither hide nor twin reads nothing of it
+    # in each view, a candidate whose turn comes first sees the part's first silhouette, the others its
+    # final one: every question in one call, each hit against its view's and turn's group (2 view + final)
+    pieces = [piece for c in parts for piece in (c.first, c.final)]
+    silhouettes = Silhouettes.concatenate(pieces)
+    quad_group = np.arange(len(pieces)).repeat([len(piece) for piece in pieces])
+    group = 2 * view + ~sees_first
+    # (take: numpy's fancy indexing is slower)
+    at = involved.take(batch.probe_owner).nonzero()[0]
+    owner = batch.probe_owner.take(at)
+    inside, nearer = coverage(
+        batch.probes.take(at, axis=0),
+        silhouettes,
+        tolerance=settings.outline_tolerance_px,
+        nearer_than=batch.probe_depth.take(at) + margin.take(owner),
+        groups=(group.take(owner), quad_group),
+    )
+    hidden[at], doubled[at] = nearer & occluder.take(owner), inside & twin.take(owner)
+    at = occluder.take(batch.origin_owner).nonzero()[0]
+    owner = batch.origin_owner.take(at)
+    origin_hidden[at] = coverage(
+        batch.origins.take(at, axis=0),
+        silhouettes,
+        tolerance=ROUND_OFF_PX,
+        nearer_than=batch.depth.take(at) + margin.take(owner),
+        groups=(group.take(owner), quad_group),
+    )[1]
+    return answers
+
+
+@lru_cache(maxsize=16)
+def _layout(margins: tuple, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(view, margin), each (V n,): the view of each of n candidates per view (stacked view by view) and
+    that view's depth margin, of the V views' ``margins`` (read-only, shared)."""
+    view = np.arange(len(margins)).repeat(n)
+    margin = np.array(margins, dtype=np.float64).take(view)
+    view.flags.writeable = margin.flags.writeable = False
+    return view, margin
 
 
 def _relations(batch: _Stacked, positions, parts, position, view, margin, settings: RefinementSettings):
     """(occluder, twin, sees_first), each (k,) bool, of k stacked candidates and the part seen as ``parts``
     (its contacts per view) at document ``position``: in each candidate's ``view`` ((k,) int, with its depth
     ``margin`` (k,)) it may hide the candidate, it is the candidate's twin, the candidate's turn comes first."""
+    depth = np.array([c.depth for c in parts])  # (V, s)
     twin = twin_pairs(
         batch.rows,
         batch.width,
-        np.stack([c.origins for c in parts]).take(view, axis=0),
+        np.array([c.origins for c in parts]).take(view, axis=0),
         np.array([c.width for c in parts]).take(view),
         distance_px=settings.twin_distance_px,
         width_ratio=settings.twin_width_ratio,
@@ -284,12 +306,13 @@ def _relations(batch: _Stacked, positions, parts, position, view, margin, settin
         batch.lo,
         batch.hi,
         batch.depth_low,
-        np.stack([c.lo for c in parts]),
-        np.stack([c.hi for c in parts]),
-        [c.depth.max() for c in parts],
+        np.array([c.lo for c in parts]).take(view, axis=0),
+        np.array([c.hi for c in parts]).take(view, axis=0),
+        np.maximum.reduce(depth, axis=1).take(view),
         tolerance=settings.outline_tolerance_px,
-        margin=margin[:, None],
+        margin=margin,
     )
-    occluder = ~twin & hides[np.arange(len(view)), view]
-    means = np.array([c.depth.mean() for c in parts]).take(view)
+    occluder = hides & ~twin
+    # (as :func:`_stack` takes the candidates' means)
+    means = (np.add.reduce(depth, axis=1) / depth.shape[1]).take(view)
     return occluder, twin, turns_before(batch.depth_mean, positions, means, position)
