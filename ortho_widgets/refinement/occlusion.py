@@ -73,7 +73,8 @@ class Silhouettes:
         layout of the attributes); flat ones (no area) are dropped."""
         following = np.concatenate((corners[:, 1:], corners[:, :1]), axis=1)  # (np.roll: slower)
         (x, y), (next_x, next_y) = corners, following
-        area = 0.5 * (x * next_y - next_x * y).sum(axis=0)
+        # (ufunc reductions: the ndarray methods' wrappers cost more than the small arrays' work)
+        area = 0.5 * np.add.reduce(x * next_y - next_x * y, axis=0)
         solid = np.abs(area) > 1e-6  # an end seen edge-on covers nothing
         corners = corners.compress(solid, axis=2)
         (x, y), (edge_x, edge_y) = corners, following.compress(solid, axis=2) - corners
@@ -87,8 +88,8 @@ class Silhouettes:
             normal_x,
             normal_y,
             normal_x * x + normal_y * y,
-            corners.min(axis=1),
-            corners.max(axis=1),
+            np.minimum.reduce(corners, axis=1),
+            np.maximum.reduce(corners, axis=1),
             np.asarray(part).compress(solid),
             np.asarray(depth, dtype=np.float64).compress(solid),
         )
@@ -144,27 +145,28 @@ def robust_widths(distance) -> np.ndarray:
     """
     sides = np.array(distance, dtype=np.float64).T.copy()  # (2, s): numpy is slow over a last axis of 2
     s = sides.shape[1]
-    index = np.arange(s)
-    for side in sides:
-        found = np.isfinite(side)
-        if found.any() and not found.all():
-            side[~found] = np.interp(index[~found], index[found], side[found])
+    found = np.isfinite(sides)
+    for side, known, count in zip(sides, found, np.add.reduce(found, axis=1), strict=True):
+        if 0 < count < s:
+            index, missing = np.arange(s), ~known
+            side[missing] = np.interp(index[missing], index[known], side[known])
     if s >= _MEDIAN:
-        half = _MEDIAN // 2
-        middle = np.partition(sides.take(_windows(s), axis=1), half, axis=-1)[..., half]
-        sides = np.empty_like(sides)  # (filled by slices: fewer steps than repeat and concatenate)
-        sides[:, half:-half] = middle
-        sides[:, :half], sides[:, -half:] = middle[:, :1], middle[:, -1:]
+        # each sample's window, the first and last full ones at the ends (partitioned in place)
+        windows = sides.take(_windows(s), axis=1)
+        windows.partition(_MEDIAN // 2, axis=-1)
+        sides = windows[..., _MEDIAN // 2]
     # a ray that ran along a line (an arm leaving the torso parallel to the rays) measured no width: a
     # silhouette hides at most ``_WIDEST`` times its typical width
-    return np.minimum(sides, _WIDEST * medians(sides)[:, None], out=sides)
+    return np.minimum(sides, _WIDEST * medians(sides)[:, None])
 
 
 @lru_cache(maxsize=16)
 def _windows(s: int) -> np.ndarray:
-    """(s - 2 half, _MEDIAN) the sample indices of each running-median window of s samples (read-only:
-    shared; gathering by them costs less than np.lib.stride_tricks' views)."""
-    windows = np.arange(s - 2 * (_MEDIAN // 2))[:, None] + np.arange(_MEDIAN)
+    """(s, _MEDIAN) the sample indices of each sample's running-median window of s samples, the nearest
+    full window at either end (read-only: shared; gathering by them costs less than np.lib.stride_tricks'
+    views)."""
+    start = np.clip(np.arange(s) - _MEDIAN // 2, 0, s - _MEDIAN)
+    windows = start[:, None] + np.arange(_MEDIAN)
     windows.setflags(write=False)
     return windows
 
