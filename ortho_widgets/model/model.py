@@ -14,7 +14,7 @@ import itertools
 import time
 import weakref
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, is_dataclass
 from functools import partial
 from pathlib import Path
 
@@ -632,10 +632,12 @@ class Model(HasTraits):
         self._settled = new
         for name in removed:
             self._part_warnings.pop(name, None)
-        # a part re-run only as a reader keeps its mesh object when the mesh came out the same
+        # a part re-run only as a reader keeps its mesh object when the mesh came out the same, and its
+        # geometry object when all of that did too (the next edit's caches, keyed by identity, still answer)
         same = {name for name in run.difference(changed) if _same_mesh(parts[name], self.parts[name])}
         parts = {name: self.parts[name] if name in same else parts[name] for name in names}
-        geometry = {name: geometry[name] for name in names}
+        kept = {name for name in same if _same_values(geometry[name], self.geometry[name])}
+        geometry = {name: self.geometry[name] if name in kept else geometry[name] for name in names}
         self._publish(new, parts, geometry, warnings, timings, start, run=run, select=select)
         return True
 
@@ -846,6 +848,23 @@ def _reindex(problem: str, index: dict) -> str:
 def _same_mesh(a: trimesh.Trimesh, b: trimesh.Trimesh) -> bool:
     """The two meshes have the same vertices and faces, exactly."""
     return np.array_equal(a.vertices, b.vertices) and np.array_equal(a.faces, b.faces)
+
+
+def _same_values(a, b) -> bool:
+    """Whether ``a`` and ``b`` hold the same values bit for bit: arrays (shape, dtype and bytes), dicts and
+    dataclasses of them (a :class:`PartGeometry`, its :class:`Contacts` and silhouettes), other values by
+    ``repr`` (a float's is exact: -0.0 and 0.0 differ, NaN is NaN)."""
+    if a is b:
+        return True
+    if isinstance(a, np.ndarray):
+        return isinstance(b, np.ndarray) and a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_same_values(a[key], b[key]) for key in a)
+    if is_dataclass(a):
+        return type(a) is type(b) and all(
+            _same_values(getattr(a, field.name), getattr(b, field.name)) for field in fields(a)
+        )
+    return type(a) is type(b) and repr(a) == repr(b)
 
 
 def _boundary_moved(new, old) -> bool:
