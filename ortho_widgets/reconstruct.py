@@ -24,8 +24,8 @@ from .base_mesh.boundaries import (
     searched_sources,
     view_rays,
 )
-from .base_mesh.cross_sections import quadrant_radii, ring_offsets
-from .base_mesh.skeletons import Skeletons, sample_skeletons, skeletons_from_geometry
+from .base_mesh.cross_sections import pole_directions, quadrant_radii, ring_offsets
+from .base_mesh.skeletons import Skeletons, sample_skeletons
 from .base_mesh.sweep import tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances
 from .geometry.cameras import VIEW_NAMES, StereoPair
@@ -215,14 +215,15 @@ def reconstruct(
     if refine:
         from .refinement import refine_boundaries
 
-        batch, frozen, settled = _with_context(doc, selected, context, cameras, skeletons, boundaries)
-        warnings += refine_boundaries(
-            doc, batch[0], cameras, fields, batch[1], batch[2], frozen=frozen, settled=settled
+        (batch, positions, tangents, merged), frozen, settled = _with_context(
+            doc, selected, context, cameras, skeletons, boundaries
         )
-        if frozen.any():
+        warnings += refine_boundaries(
+            doc, batch, cameras, fields, positions, tangents, merged, frozen=frozen, settled=settled
+        )
+        if frozen.any():  # the selected parts' rows (their skeletons are those of the batch)
             own = (~frozen).nonzero()[0]
-            skeletons = batch[1].take(own)
-            boundaries = {view: batch[2][view].take(own) for view in VIEW_NAMES}
+            boundaries = {view: merged[view].take(own) for view in VIEW_NAMES}
     now = time.perf_counter()
     timings["boundaries"], clock = (now - clock) * 1e3, now
 
@@ -258,9 +259,10 @@ def reconstruct(
 def _with_context(doc, selected, context, cameras, skeletons, boundaries):
     """The batch the boundary refinement sees: the selected parts and, from ``context``, every other part.
 
-    Returns ``((parts, skeletons, boundaries), frozen, settled)`` in document order: ``frozen`` (c,) bool
-    marks the parts taken from ``context``, whose boundaries hold their first hits, and ``settled`` maps
-    each view to their final (distance, source) (c, s, 2) arrays (zeros for the selected parts).
+    Returns ``((parts, positions, tangents, boundaries), frozen, settled)`` in document order: positions
+    and tangents (c, s, 3); ``frozen`` (c,) bool marks the parts taken from ``context``, whose boundaries
+    hold their first hits, and ``settled`` maps each view to their final (distance, source) (c, s, 2)
+    arrays (zeros for the selected parts).
     """
     names = set(skeletons.names)
     others = [
@@ -272,50 +274,95 @@ def _with_context(doc, selected, context, cameras, skeletons, boundaries):
         and context.geometry[part.name].positions.shape[0] == len(skeletons.t)
     ]
     if not others:
-        return (selected, skeletons, boundaries), np.zeros(len(selected), bool), None
-    kept, kept_boundaries, kept_settled = _context_rows(
-        others, [context.geometry[p.name] for p in others], cameras, skeletons.t
-    )
+        batch = (selected, skeletons.positions, skeletons.tangents, boundaries)
+        return batch, np.zeros(len(selected), bool), None
+    kept = _context_rows([context.geometry[p.name] for p in others], cameras)
     position = {part.name: i for i, part in enumerate(doc.parts)}
     parts = list(selected) + others
-    order = np.array([position[part.name] for part in parts]).argsort(kind="stable")
+    order = sorted(range(len(parts)), key=lambda i: position[parts[i].name])
+    runs = _runs(order, len(selected))
+
+    def merge(own, other):
+        # the rows by runs of slices: one copy, fewer steps than concatenating and reordering
+        return np.concatenate([(own if fresh else other)[rows] for fresh, rows in runs])
+
     merged_boundaries, settled = {}, {}
     for view in VIEW_NAMES:
-        merged_boundaries[view] = ViewBoundaries.concatenate([boundaries[view], kept_boundaries[view]]).take(order)
-        final, final_source = kept_settled[view]
         own = boundaries[view]
-        settled[view] = (
-            np.concatenate((np.zeros(own.distance.shape), final)).take(order, axis=0),
-            np.concatenate((np.zeros(own.source.shape, own.source.dtype), final_source)).take(order, axis=0),
+        merged_boundaries[view] = ViewBoundaries.concatenate(
+            [(own if fresh else kept.boundaries[view], rows) for fresh, rows in runs]
         )
-    merged = Skeletons.concatenate([skeletons, kept]).take(order)
-    frozen = order >= len(selected)
-    return ([parts[i] for i in order], merged, merged_boundaries), frozen, settled
+        final, final_source = kept.settled[view]
+        settled[view] = (
+            merge(np.zeros(own.distance.shape), final),
+            merge(np.zeros(own.source.shape, own.source.dtype), final_source),
+        )
+    positions, tangents = merge(skeletons.positions, kept.positions), merge(skeletons.tangents, kept.tangents)
+    frozen = np.array(order) >= len(selected)
+    return ([parts[i] for i in order], positions, tangents, merged_boundaries), frozen, settled
+
+
+def _runs(order: list, fresh: int) -> list:
+    """``order`` (indices into the fresh rows, then the kept ones) as runs of consecutive rows:
+    [(from the fresh rows?, slice of those rows)], a run never spanning both."""
+    runs = []
+    for i in order:
+        if runs and i == runs[-1][1] and i != fresh:
+            runs[-1][1] = i + 1
+        else:
+            runs.append([i, i + 1])
+    return [
+        (start < fresh, slice(start, stop) if start < fresh else slice(start - fresh, stop - fresh))
+        for start, stop in runs
+    ]
+
+
+@dataclass(frozen=True)
+class _ContextRows:
+    """What the boundary refinement reads of k parts taken from a context, in their order.
+
+    positions, tangents : (k, s, 3); boundaries : view -> :class:`ViewBoundaries` of their first hits;
+    settled : view -> their final (distance, source), (k, s, 2) each
+    """
+
+    positions: np.ndarray
+    tangents: np.ndarray
+    boundaries: dict
+    settled: dict
 
 
 #: the context rows of recent reconstructions: an edit re-runs a part or two and keeps the others
 _CONTEXT = Recent(16)
+#: each context part's rays, by its geometry: a part re-run by an edit changes only its own
+_RAYS = Recent(64)
 
 
-def _context_rows(parts, geometries, cameras, t):
-    """(skeletons, {view: ViewBoundaries of first hits}, {view: (final distance, final source)}) of parts
-    taken from a context, computed once for the same parts, geometries and cameras."""
-    key = (ids(parts), ids(geometries), cameras, len(t))
-    return _CONTEXT.get(key, lambda: _new_context_rows(parts, geometries, cameras, t), keep=(parts, geometries))
+def _context_rows(geometries, cameras) -> _ContextRows:
+    """The rows of parts taken from a context (their :class:`PartGeometry`), computed once for the same
+    geometries and cameras."""
+    return _CONTEXT.get((ids(geometries), cameras), lambda: _new_context_rows(geometries, cameras), keep=geometries)
 
 
-def _new_context_rows(parts, geometries, cameras, t):
-    kept = skeletons_from_geometry(parts, geometries, cameras, t)
+def _new_context_rows(geometries, cameras) -> _ContextRows:
+    rays = [_RAYS.get((id(g), cameras), partial(_part_rays, g, cameras), keep=(g,)) for g in geometries]
     boundaries, settled = {}, {}
     for view in VIEW_NAMES:
-        origins, directions, scale = view_rays(cameras[view], kept.positions, getattr(kept, f"m_{view}"))
         first = np.array([g.first_hits[view] for g in geometries])
+        origins, directions, scale = (np.array([r[view][k] for r in rays]) for k in range(3))
         boundaries[view] = ViewBoundaries(origins, directions, scale, first, searched_sources(first))
         settled[view] = (
             np.array([g.distances[view] for g in geometries]),
             np.array([g.sources[view] for g in geometries]),
         )
-    return kept, boundaries, settled
+    positions, tangents = (np.array([getattr(g, name) for g in geometries]) for name in ("positions", "tangents"))
+    return _ContextRows(positions, tangents, boundaries, settled)
+
+
+def _part_rays(geometry, cameras) -> dict:
+    """view -> (origins, directions, pixels_per_unit) of a part's rays, (s, 2), (s, 2) and (s,)
+    (:func:`~ortho_widgets.base_mesh.boundaries.view_rays`)."""
+    measured = dict(zip(VIEW_NAMES, pole_directions(geometry.tangents), strict=True))
+    return {view: view_rays(cameras[view], geometry.positions, measured[view]) for view in VIEW_NAMES}
 
 
 def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, tolerances: Tolerances):

@@ -375,10 +375,9 @@ class ViewBoundaries:
 
     @classmethod
     def concatenate(cls, pieces) -> ViewBoundaries:
-        """One view's boundaries of several groups of parts, one after the other (what the refinement sets
-        is dropped)."""
-        pieces = list(pieces)
-        return cls(*(np.concatenate([getattr(p, name) for p in pieces]) for name in _ROWS))
+        """One view's boundaries of several runs of parts, one after the other: ``pieces`` are (boundaries,
+        rows) pairs, ``rows`` a slice of those boundaries' parts (what the refinement sets is dropped)."""
+        return cls(*(np.concatenate([getattr(vb, name)[rows] for vb, rows in pieces]) for name in _ROWS))
 
 
 #: the ViewBoundaries fields with one row per part, in constructor order

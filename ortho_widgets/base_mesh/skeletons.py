@@ -11,7 +11,7 @@ import numpy as np
 from ..config import TOLERANCES, Resolution, Tolerances
 from ..geometry.cameras import StereoPair
 from ..geometry.curves import SkeletonCurves, remove_coincident, rotation_minimizing_frames
-from ..geometry.vectors import cross, norm
+from ..geometry.vectors import cross
 from .cross_sections import pole_directions
 
 
@@ -47,52 +47,6 @@ class Skeletons:
         """The sections' ellipse axes: ``(e1, e2)``, (c, s, 3) unit each, ``e1 = m_front``, ``e2 = tangent x e1``
         (see :mod:`~ortho_widgets.base_mesh.cross_sections`)."""
         return self.m_front, cross(self.tangents, self.m_front)
-
-    def take(self, index) -> Skeletons:
-        """The skeletons at positions ``index`` (a sequence of ints), in that order."""
-        index = list(index)
-        return Skeletons(
-            [self.names[i] for i in index],
-            [self.key_points[i] for i in index],
-            self.t,
-            *(getattr(self, name).take(index, axis=0) for name in _STACKED),  # (take: fancy indexing is slower)
-            [w for w in self.warnings if any(repr(self.names[i]) in w for i in index)],
-        )
-
-    @classmethod
-    def concatenate(cls, pieces) -> Skeletons:
-        """Skeletons sampled alike (same ``t``), one after the other."""
-        pieces = list(pieces)
-        return cls(
-            [n for p in pieces for n in p.names],
-            [k for p in pieces for k in p.key_points],
-            pieces[0].t,
-            *(np.concatenate([getattr(p, name) for p in pieces]) for name in _STACKED),
-            [w for p in pieces for w in p.warnings],
-        )
-
-
-#: the Skeletons fields stacked along the parts axis, in constructor order
-_STACKED = ("positions", "tangents", "normals", "binormals", "m_front", "m_side", "lengths")
-
-
-def skeletons_from_geometry(parts, geometries, cameras: StereoPair, t: np.ndarray) -> Skeletons:
-    """The Skeletons of parts already reconstructed (their ``PartGeometry``), without sampling them again."""
-    positions = np.array([g.positions for g in geometries]).reshape(len(geometries), len(t), 3)
-    tangents = np.array([g.tangents for g in geometries]).reshape(positions.shape)
-    m_front, m_side = pole_directions(tangents)
-    return Skeletons(
-        [part.name for part in parts],
-        [part_key_points(part, cameras) for part in parts],
-        t,
-        positions,
-        tangents,
-        np.array([g.normals for g in geometries]).reshape(positions.shape),
-        np.array([g.binormals for g in geometries]).reshape(positions.shape),
-        m_front,
-        m_side,
-        norm(np.diff(positions, axis=1), axis=-1).sum(axis=1),
-    )
 
 
 def _all_key_points(parts, cameras: StereoPair) -> list:

@@ -59,7 +59,8 @@ def refine_boundaries(
     parts,
     cameras,
     fields,
-    skeletons,
+    positions,
+    tangents,
     boundaries,
     *,
     frozen=None,
@@ -68,6 +69,7 @@ def refine_boundaries(
 ) -> list:
     """Refine every part's boundary samples in both views, in place; returns warnings naming the parts.
 
+    ``positions`` and ``tangents`` (c, s, 3) are the parts' skeleton samples and unit tangents.
     ``boundaries[view].distance`` and ``.source`` are updated (see :mod:`.search`), and ``.first`` keeps
     the first hits the refinement started from. ``frozen`` (c,) bool marks parts refined already (by an
     earlier reconstruction): their ``boundaries`` hold those first hits, ``settled[view]`` their final
@@ -83,7 +85,7 @@ def refine_boundaries(
     for view in VIEW_NAMES:
         boundaries[view].first = boundaries[view].distance.copy()
     widths = {view: _widths(boundaries[view]) for view in VIEW_NAMES}
-    capped = np.zeros(skeletons.positions.shape[:2], bool)
+    capped = np.zeros(positions.shape[:2], bool)
     for index, part in enumerate(parts):
         if getattr(part, "erosions", None) and not frozen[index]:
             capped[index] = cap_samples(part, {view: boundaries[view].origins[index] for view in VIEW_NAMES})
@@ -96,8 +98,8 @@ def refine_boundaries(
             fields[view],
             parts,
             boundaries[view],
-            skeletons.positions,
-            skeletons.tangents,
+            positions,
+            tangents,
             widths[other],
             capped,
             settings,
