@@ -11,6 +11,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import cached_property, partial
+from itertools import accumulate
 
 import numpy as np
 import trimesh
@@ -108,7 +109,7 @@ def concatenate(meshes) -> trimesh.Trimesh:
         return trimesh.Trimesh(np.zeros((0, 3)), np.zeros((0, 3), dtype=np.int64), process=False)
     # plain arrays: numpy operations on trimesh's tracked arrays cost several times as much
     vertices = [np.asarray(m.vertices) for m in meshes]
-    offsets = np.cumsum([0] + [len(v) for v in vertices[:-1]]).tolist()
+    offsets = list(accumulate((len(v) for v in vertices[:-1]), initial=0))  # (np.cumsum of a list: slower)
     return trimesh.Trimesh(np.concatenate(vertices), _merged_faces(meshes, offsets), process=False, validate=False)
 
 
@@ -123,16 +124,24 @@ def _merged_faces(meshes, offsets) -> np.ndarray:
     if (
         last is not None
         and last[1] == offsets
-        and all(
-            m is old or np.array_equal(np.asarray(m.faces), np.asarray(old.faces))
-            for m, old in zip(meshes, last[0], strict=True)
-        )
+        and all(m is old or _same_faces(m, old) for m, old in zip(meshes, last[0], strict=True))
     ):
         return last[2]
     merged = np.concatenate([np.asarray(m.faces) + offset for m, offset in zip(meshes, offsets, strict=True)])
     merged.flags.writeable = False
     _MERGED[0] = (list(meshes), offsets, merged)
     return merged
+
+
+def _same_faces(mesh, other) -> bool:
+    """Whether two meshes have the same faces: views of the same memory alike (the swept meshes share
+    :func:`~ortho_widgets.base_mesh.sweep.tube_faces`: no need to read them) or equal values."""
+    faces, others = np.asarray(mesh.faces), np.asarray(other.faces)
+    return (
+        faces.__array_interface__["data"][0] == others.__array_interface__["data"][0]
+        and faces.shape == others.shape
+        and faces.strides == others.strides
+    ) or np.array_equal(faces, others)
 
 
 _FIELDS = Recent(32)
