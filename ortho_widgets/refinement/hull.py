@@ -43,27 +43,30 @@ def bound_rings(cameras, maps: dict, held: dict, rays: dict, centres: np.ndarray
     """
     c, s, r = offsets.shape[:3]
     projection, origins = _projection(cameras)
-    # every vertex's pixels in both views in one product (one non-zero per column: exact in any batch)
-    centre_pixels = centres.reshape(-1, 3) @ projection
-    centre_pixels += origins
-    vertex_pixels = (offsets.reshape(c * s, r, 3) @ projection + centre_pixels[:, None]).reshape(-1, 4)
-    high = np.array([w - 2 for view in VIEW_NAMES for w in maps[view][0].classes.shape[::-1]])
+    # every vertex's pixels in both views in one product, as (4, n) rows (numpy is slow over a trailing axis
+    # of 4); one non-zero per column of the projection: exact in any batch and layout
+    centre_pixels = projection.T @ centres.reshape(-1, 3).T
+    centre_pixels += origins[:, None]
+    vertex_pixels = (projection.T @ offsets.reshape(-1, 3).T).reshape(4, c * s, r) + centre_pixels[:, :, None]
+    vertex_pixels = vertex_pixels.reshape(4, -1)
+    high = np.array([w - 2 for view in VIEW_NAMES for w in maps[view][0].classes.shape[::-1]])[:, None]
     cells, centre_cells = _cells(vertex_pixels, high), _cells(centre_pixels, high)
     scale = None
     for v, view in enumerate(VIEW_NAMES):
-        width = high[2 * v] + 2
-        index = cells[:, 2 * v + 1] * width + cells[:, 2 * v]
-        centre_index = centre_cells[:, 2 * v + 1] * width + centre_cells[:, 2 * v]
+        x, y = 2 * v, 2 * v + 1
+        width = high[x, 0] + 2
+        index = cells[y] * width + cells[x]
+        centre_index = centre_cells[y] * width + centre_cells[x]
         for regions, members in _groups(maps[view], c):
-            rows = np.arange(c * s * r) if members is None else _vertex_rows(members, s * r)
+            rows = None if members is None else _vertex_rows(members, s * r)  # None: every vertex, no gather
             classes = regions.classes.ravel()
-            outside = (classes.take(index.take(rows)) == OUTSIDE).nonzero()[0]
+            outside = (classes.take(index if rows is None else index.take(rows)) == OUTSIDE).nonzero()[0]
             if not outside.size:
                 continue
-            flat = rows.take(outside)  # vertex indices into (c * s * r)
+            flat = outside if rows is None else rows.take(outside)  # vertex indices into (c * s * r)
             sample = flat // r  # into (c * s)
-            ox, oy = centre_pixels[sample, 2 * v], centre_pixels[sample, 2 * v + 1]
-            dx, dy = vertex_pixels[flat, 2 * v] - ox, vertex_pixels[flat, 2 * v + 1] - oy
+            ox, oy = centre_pixels[x].take(sample), centre_pixels[y].take(sample)
+            dx, dy = vertex_pixels[x].take(flat) - ox, vertex_pixels[y].take(flat) - oy
             ray = rays[view].reshape(-1, 2).take(sample, axis=0)
             # the side of its section a vertex faces, and whether the drawing bounds it there
             side = (dx * ray[:, 0] + dy * ray[:, 1] < 0.0).view(np.int8)
@@ -80,8 +83,8 @@ def bound_rings(cameras, maps: dict, held: dict, rays: dict, centres: np.ndarray
 
 
 def _cells(pixels: np.ndarray, high: np.ndarray) -> np.ndarray:
-    """(n, 4) int: the padded-image column and row (:class:`~.regions.RegionMap`) of (n, 4) pixels, front x,
-    y then side x, y; off the image (past -1 or ``high`` (4,), the image's width or height), the padding strip."""
+    """(4, n) int: the padded-image column and row (:class:`~.regions.RegionMap`) of (4, n) pixels, front x,
+    y then side x, y; off the image (past -1 or ``high`` (4, 1), the image's width or height), the padding strip."""
     cells = np.floor(pixels).astype(np.intp)
     np.maximum(cells, -1, out=cells)
     np.minimum(cells, high, out=cells)
