@@ -128,11 +128,12 @@ def _inside_fraction(regions, ox, oy, dx, dy) -> np.ndarray:
     From the centre toward the vertex, in steps of at most one pixel, the first sample outside the
     drawing ends the offset at the middle of the ink run just before it.
     """
-    steps = np.ceil(np.hypot(dx, dy)).clip(1.0)  # (f,)
-    j = np.arange(int(steps.max()) + 1)
+    # (ufuncs: the ndarray methods' clip and max wrappers cost more than these small arrays' work)
+    steps = np.maximum(np.ceil(np.hypot(dx, dy)), 1.0)  # (f,)
+    j = np.arange(int(np.maximum.reduce(steps)) + 1)
     t = np.minimum(j / steps[:, None], 1.0)  # (f, n): the vertex itself, outside, comes last
     classes = regions.classes_at((ox[:, None] + t * dx[:, None], oy[:, None] + t * dy[:, None]))
     first_out = (classes == OUTSIDE).argmax(axis=1)
     # the last paper sample before it (-1 when the centre itself lies on the ink)
-    paper_before = np.where((classes == PAPER) & (j < first_out[:, None]), j, -1).max(axis=1)
+    paper_before = np.maximum.reduce(np.where((classes == PAPER) & (j < first_out[:, None]), j, -1), axis=1)
     return np.minimum(0.5 * (paper_before + first_out) / steps, 1.0)
