@@ -80,16 +80,23 @@ _LOOKAHEAD = 8
 _FINE = 0.5
 #: (1, _LOOKAHEAD) the march's probes along a ray in one pass, in pixels past the pass's start
 _AHEAD = np.arange(_LOOKAHEAD, dtype=np.float64)[None, :]
-#: (1, k) where a line's run is read around a ray's arrival near it (pixels from there), and (1, k) their
-#: column indices
+#: (1, k) where a line's run is read around a ray's arrival near it (pixels from there)
 _CENTRE_OFFSETS = np.arange(-_NEAR - 1.0, _MAX_LINE + _NEAR, _FINE)[None, :]
-_COLUMNS = np.arange(_CENTRE_OFFSETS.shape[1])[None, :]
-#: (1, k) pixels across a ray read on either side of its start to tell a filled area from a line, and
-#: (1, 128) the steps of a filled run's march along a ray
-_ACROSS = tuple(sign * (_FINE * np.arange(1, int(_MAX_LINE / _FINE) + 1))[None, :] for sign in (1.0, -1.0))
+#: (1, 2k) pixels across a ray read on either side of its start (k on the left, then k on the right) to tell a
+#: filled area from a line, and (1, 128) the steps of a filled run's march along a ray
+_ACROSS = np.hstack([sign * (_FINE * np.arange(1, int(_MAX_LINE / _FINE) + 1))[None, :] for sign in (1.0, -1.0)])
 _RUN_STEPS = _FINE * np.arange(1, 129)[None, :]
 #: (1, k) where :func:`line_exits` reads a line's ink past a point on it (pixels from there)
 _EXIT_OFFSETS = np.arange(0.0, _MAX_LINE + 1.0 + _FINE, _FINE)[None, :]
+
+#: the rows of the march's (11, r) ray table: one row per quantity, x before y, so that the (2, r, ...) pixel
+#: coordinates of a ray's points come in one operation each and one take compacts the whole table
+_ORIGIN, _DIRECTION = slice(0, 2), slice(2, 4)
+#: the pixel box [lo, hi) of the ray's own view (columns, then rows; whole numbers)
+_BOX_LO, _BOX_HI = slice(4, 6), slice(6, 8)
+#: the farthest distance searched, the ray's position in the call, the distance marched so far
+_REACH, _INDEX, _ALONG = 8, 9, 10
+_TABLE_ROWS = 11
 
 
 def ray_points(origins, directions, along) -> tuple[np.ndarray, np.ndarray]:
@@ -103,25 +110,36 @@ def ray_points(origins, directions, along) -> tuple[np.ndarray, np.ndarray]:
     return origins[:, :1] + along * directions[:, :1], origins[:, 1:] + along * directions[:, 1:]
 
 
-def _lookup(image: np.ndarray, x, y, window=None):
-    """Values of ``image`` at the pixels under points (x, y) (each (r, ...) float), and whether each
+def _read_along(image: np.ndarray, rays, along):
+    """Values of ``image`` at the points ``along`` ((r,) or (r, k) float) pixels down the rays of an (11, r) ray
+    table (see :func:`march_to_edges`), and whether each point is inside its ray's view.
+
+    The points are :func:`ray_points`' arithmetic, on both coordinates at once.
+    """
+    rows = (slice(None),) if along.ndim == 1 else (slice(None), None)
+    origins, directions, lo, hi = (rays[(part, *rows)] for part in (_ORIGIN, _DIRECTION, _BOX_LO, _BOX_HI))
+    return _lookup(image, origins + along * directions, (lo, hi))
+
+
+def _lookup(image: np.ndarray, xy, box=None):
+    """Values of ``image`` at the pixels under points ``xy`` ((2, ...) float: x, then y), and whether each
     point is inside.
 
-    ``window`` (r, 3) float: per ray, the columns ``[x0, x1)`` and the height its own view has in
-    ``image`` (several views side by side, :meth:`EdgeField.side_by_side`; whole numbers); None: the whole
-    image.
+    ``box`` (lo, hi), each (2, ...) float broadcasting against ``xy``: the pixel columns and rows ``[lo, hi)``
+    each point may read (whole numbers: several views side by side, :meth:`EdgeField.side_by_side`); None:
+    the whole image.
     """
     h, w = image.shape
-    # bounds tested on the coordinates themselves (for whole-number bounds the same test as on the pixel's
-    # column and row) and one integer conversion, of the flat index: fewer, cheaper passes
-    if window is None:
-        inside = (x >= 0) & (x < w) & (y >= 0) & (y < h)
-    else:
-        x0, x1, height = window.T[(...,) + (None,) * (np.ndim(x) - 1)]  # (views, no copies)
-        inside = (x >= x0) & (x < x1) & (y >= 0) & (y < height)
-    flat = np.floor(y)
-    flat *= w
-    flat += np.floor(x)
+    pixel = np.floor(xy)
+    # bounds tested on the pixel's column and row at once (for whole-number bounds the same test as on the
+    # coordinates) and one integer conversion, of the flat index: fewer, cheaper passes
+    if box is None:
+        box = 0.0, np.array([w, h], dtype=np.float64).reshape((2,) + (1,) * (pixel.ndim - 1))
+    inside = pixel >= box[0]
+    inside &= pixel < box[1]
+    inside = inside[0] & inside[1]
+    flat = pixel[1] * w
+    flat += pixel[0]
     return image.ravel().take(np.where(inside, flat, 0).astype(np.intp)), inside
 
 
@@ -135,7 +153,9 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0, *, w
     directions : (r, 2) float, unit pixel directions
     reach : float or (r,) float, the farthest distance searched (pixels)
     start : float or (r,) float, distance along the ray where the search starts
-    window : (r, 3) float or None, each ray's own view inside ``field`` (see :func:`_lookup`)
+    window : (r, 3) float or None, each ray's own view inside ``field``: its columns ``[x0, x1)`` and its
+        height (several views side by side, :meth:`EdgeField.side_by_side`; whole numbers); None: the whole
+        field
 
     Returns
     -------
@@ -144,41 +164,43 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0, *, w
         ink if it is wider than a line (a filled area); on a thin line (a flat end seen edge-on, a crossing
         line) it gives NaN: such a skeleton sample says nothing about the part's width there
     """
-    origins = np.asarray(origins, dtype=np.float64)
-    directions = np.asarray(directions, dtype=np.float64)
     n = len(origins)
-    reach, travelled = _per_ray(reach, n), _per_ray(start, n)
+    rays = np.empty((_TABLE_ROWS, n))
+    rays[_ORIGIN], rays[_DIRECTION] = np.asarray(origins).T, np.asarray(directions).T
+    if window is None:
+        rays[_BOX_LO], rays[_BOX_HI] = 0.0, ((field.shape[1],), (field.shape[0],))
+    else:
+        rays[_BOX_LO], rays[_BOX_HI] = 0.0, np.asarray(window)[:, 1:].T
+        rays[_BOX_LO.start] = window[:, 0]
+    rays[_REACH], rays[_INDEX], rays[_ALONG] = reach, np.arange(n), start
+    on_line, _ = _read_along(field.mask, rays, rays[_ALONG])
+    in_reach = rays[_ALONG] <= rays[_REACH]
     near = _per_ray(np.nan, n)
-    window = np.array([[0.0, field.shape[1], field.shape[0]]]).repeat(n, 0) if window is None else window
-    on_line, _ = _lookup(field.mask, *ray_points(origins, directions, travelled), window)
-    in_reach = travelled <= reach
-    active = (~on_line & in_reach).nonzero()[0]
-    # compacted copies of the unfinished rays, so each pass touches only them (rows gathered by take:
-    # numpy's fancy indexing of rows is several times slower)
-    o, d, r, along, win = (a.take(active, axis=0) for a in (origins, directions, reach, travelled, window))
-    while active.size:
+    # the unfinished rays, compacted each pass so that it touches only them (one take for the whole table)
+    active = rays.take((~on_line & in_reach).nonzero()[0], axis=1)
+    row_starts = np.arange(0, active.shape[1] * _LOOKAHEAD, _LOOKAHEAD)  # flat indices of each row's probe 0
+    while active.shape[1]:
         # each pass probes a few points one pixel apart (a ray grazing a line still moves fast),
         # then jumps by the clearance at the last one (sphere tracing: never over a line)
-        positions = along[:, None] + _AHEAD
-        clearance, inside = _lookup(field.distance, *ray_points(o, d, positions), win)
-        within = positions <= r[:, None]
-        near_line = inside & (clearance <= _NEAR) & within
-        stop = near_line | ~(inside & within)  # (the reach of an unfinished ray is never NaN)
-        # each row's first stop, by its flat index (fewer steps than indexing rows and columns)
-        first = stop.argmax(axis=1)
-        first += np.arange(0, len(first) * _LOOKAHEAD, _LOOKAHEAD)
-        stopped = stop.ravel().take(first)
-        arrived = near_line.ravel().take(first).nonzero()[0]  # a ray near a line stopped there
-        near[active.take(arrived)] = positions.ravel().take(first.take(arrived))
-        along = positions[:, -1] + np.maximum(clearance[:, -1] - (_NEAR - 0.5), _MIN_STEP)
-        keep = (~stopped).nonzero()[0]  # indices: cheaper than a mask for the six arrays
-        active, o, d, r, along, win = (a.take(keep, axis=0) for a in (active, o, d, r, along, win))
-    result = _line_centres(field, origins, directions, near, window)
+        positions = active[_ALONG, :, None] + _AHEAD
+        clearance, inside = _read_along(field.distance, active, positions)
+        inside &= positions <= active[_REACH, :, None]  # (the reach of an unfinished ray is never NaN)
+        free = clearance > _NEAR
+        free &= inside
+        # each row's first stop, its first probe not free (0 if none), by its flat index (fewer steps than
+        # indexing rows and columns)
+        first = free.argmin(axis=1)
+        first += row_starts[: len(first)]
+        # a ray that stopped inside its view and reach stopped near a line (one still marching writes here
+        # until it stops)
+        arrived = np.where(inside.ravel().take(first), positions.ravel().take(first), np.nan)
+        near[active[_INDEX].astype(np.intp)] = arrived
+        active[_ALONG] = positions[:, -1] + np.maximum(clearance[:, -1] - (_NEAR - 0.5), _MIN_STEP)
+        active = active.take(free.ravel().take(first).nonzero()[0], axis=1)
+    result = _line_centres(field, rays, near)
     inked = (on_line & in_reach).nonzero()[0]
     if inked.size:
-        result[inked] = _filled_runs(
-            field, *(a.take(inked, axis=0) for a in (origins, directions, travelled, reach, window))
-        )
+        result[inked] = _filled_runs(field, rays.take(inked, axis=1))
     return result
 
 
@@ -190,59 +212,61 @@ def _per_ray(value, n: int) -> np.ndarray:
     return values
 
 
-def _filled_runs(field: EdgeField, origins, directions, start, reach, window) -> np.ndarray:
-    """For rays that start on ink: the end of the ink if it is a filled area, else NaN.
+def _filled_runs(field: EdgeField, rays) -> np.ndarray:
+    """For rays that start on ink (an (11, r) ray table, see :func:`march_to_edges`): the end of the ink if it
+    is a filled area, else NaN.
 
     A skeleton sample inside a filled (scribbled, inked) area reaches the area's outline. One on a thin
     line (a flat end seen edge-on, a crossing line) learns nothing there and is interpolated: the ink
     across the ray, on either side, is then no wider than a line.
     """
-    start = np.asarray(start, dtype=np.float64)
-    filled = np.ones(len(origins), bool)
-    # the points across each ray at its start, per coordinate (ray_points' arithmetic without stacking)
-    start_x, start_y = (a[:, None] for a in ray_points(origins, directions, start))
-    across_x, across_y = -directions[:, 1:], directions[:, :1]
-    for offsets in _ACROSS:
-        x, y = start_x + offsets * across_x, start_y + offsets * across_y
-        inked, inside = _lookup(field.mask, x, y, window)
-        filled &= (inked & inside).all(axis=1)
+    start = rays[_ALONG]
+    # the points across each ray at its start, along (-dy, dx), both sides in one read
+    across = rays[_DIRECTION][::-1, :, None] * np.array([-1.0, 1.0])[:, None, None]
+    start_xy = rays[_ORIGIN] + start * rays[_DIRECTION]
+    inked, inside = _lookup(
+        field.mask, start_xy[:, :, None] + _ACROSS * across, (rays[_BOX_LO, :, None], rays[_BOX_HI, :, None])
+    )
+    inked &= inside
+    filled = inked.all(axis=1)
     run_end = start.copy()
     active = filled.nonzero()[0]
     while active.size:  # 64 pixels of every unfinished ray per pass
         along = run_end[active, None] + _RUN_STEPS
-        inked, inside = _lookup(field.mask, *ray_points(origins[active], directions[active], along), window[active])
-        left = ~(inked & inside & (along <= reach[active, None]))
+        some = rays.take(active, axis=1)
+        inked, inside = _read_along(field.mask, some, along)
+        left = ~(inked & inside & (along <= some[_REACH, :, None]))
         ended = left.any(axis=1)
         run_end[active] = np.where(ended, along[np.arange(len(active)), np.argmax(left, axis=1)], along[:, -1])
         active = active[~ended]
     return np.where(filled, run_end, np.nan)
 
 
-def _line_centres(field: EdgeField, origins, directions, near, window) -> np.ndarray:
-    """Refine rays that arrived near a line to the centre of that line's run of mask pixels."""
-    found = (~np.isnan(near)).nonzero()[0]
-    result = _per_ray(np.nan, len(origins))
+def _line_centres(field: EdgeField, rays, near) -> np.ndarray:
+    """Refine rays that arrived ``near`` ((r,) float, NaN: not) a line to the centre of that line's run of mask
+    pixels (``rays``: the (11, r) ray table of :func:`march_to_edges`)."""
+    found = np.isfinite(near).nonzero()[0]
+    result = _per_ray(np.nan, len(near))
     if not found.size:
         return result
     along = np.maximum(near.take(found)[:, None] + _CENTRE_OFFSETS, 0.0)  # (f, k)
-    on_line, inside = _lookup(
-        field.mask,
-        *ray_points(*(a.take(found, axis=0) for a in (origins, directions)), along),
-        window.take(found, axis=0),
-    )
-    on_line &= inside
-    hit = on_line.any(axis=1)
-    first = on_line.argmax(axis=1)
-    # the run ends at the first False after ``first``
-    off_after = _COLUMNS > first[:, None]
-    off_after &= ~on_line
-    has_end = off_after.any(axis=1)
-    last = np.where(has_end, off_after.argmax(axis=1) - 1, first)
-    # (flat indices: fewer steps than indexing rows and columns)
-    row_starts = np.arange(0, along.size, along.shape[1])
-    start_d, end_d = along.ravel().take(first + row_starts), along.ravel().take(last + row_starts)
-    centre = np.where(has_end, 0.5 * (start_d + end_d), start_d)
-    result[found[hit]] = centre[hit]
+    f, k = along.shape
+    inked, inside = _read_along(field.mask, rays.take(found, axis=1), along)
+    # a column off the ink after the last, so that every run has an end: its last column, where ink is
+    # followed by none
+    on_line = np.zeros((f, k + 1), bool)
+    np.logical_and(inked, inside, out=on_line[:, :k])
+    run_ends = on_line[:, :k] > on_line[:, 1:]
+    # each row's first run, by flat indices (fewer steps than indexing rows and columns)
+    row_starts = np.arange(0, f * k, k)
+    first, last = on_line.argmax(axis=1), run_ends.argmax(axis=1)
+    ended = last < k - 1  # a run reaching the last column is a filled area: its start is taken
+    first += row_starts
+    last += row_starts
+    hit = run_ends.ravel().take(last)
+    start_d, end_d = along.ravel().take(first), along.ravel().take(last)
+    centre = np.where(ended, 0.5 * (start_d + end_d), start_d)
+    result[found] = np.where(hit, centre, np.nan)
     return result
 
 
@@ -251,8 +275,7 @@ def pixel_values(image: np.ndarray, points) -> tuple[np.ndarray, np.ndarray]:
 
     Points outside the image read ``image[0, 0]``; use the returned ``inside`` to mask them.
     """
-    points = np.asarray(points, dtype=np.float64)
-    return _lookup(image, points[..., 0], points[..., 1])
+    return _lookup(image, np.moveaxis(np.asarray(points, dtype=np.float64), -1, 0))
 
 
 def line_exits(field: EdgeField, origins, directions, along) -> np.ndarray:
@@ -270,13 +293,17 @@ def line_exits(field: EdgeField, origins, directions, along) -> np.ndarray:
     exits : (r,) float, the first distance beyond ``along`` off the ink (at most ``_MAX_LINE`` plus a
         pixel beyond it, for ink wider than a line)
     """
-    origins = np.asarray(origins, dtype=np.float64)
-    directions = np.asarray(directions, dtype=np.float64)
     distance = np.asarray(along, dtype=np.float64)[:, None] + _EXIT_OFFSETS
-    inked, inside = _lookup(field.mask, *ray_points(origins, directions, distance))
+    # ray_points' arithmetic, both coordinates at once
+    xy = (
+        np.asarray(origins, dtype=np.float64).T[:, :, None]
+        + distance * np.asarray(directions, dtype=np.float64).T[:, :, None]
+    )
+    inked, inside = _lookup(field.mask, xy)
     off = ~(inked & inside)
-    first = np.where(off.any(axis=1), off.argmax(axis=1), _EXIT_OFFSETS.shape[1] - 1)
+    off[:, -1] = True  # ink to the last offset ends there
     # (flat indices: fewer steps than indexing rows and columns)
+    first = off.argmax(axis=1)
     first += np.arange(0, distance.size, distance.shape[1])
     return distance.ravel().take(first)
 
