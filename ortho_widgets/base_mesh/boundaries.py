@@ -78,18 +78,20 @@ _MAX_LINE = 12.0
 _LOOKAHEAD = 8
 #: fine-search spacing (pixels)
 _FINE = 0.5
-#: (1, _LOOKAHEAD) the march's probes along a ray in one pass, in pixels past the pass's start
-_AHEAD = np.arange(_LOOKAHEAD, dtype=np.float64)[None, :]
-#: (1, k) where a line's run is read around a ray's arrival near it (pixels from there)
-_CENTRE_OFFSETS = np.arange(-_NEAR - 1.0, _MAX_LINE + _NEAR, _FINE)[None, :]
-#: (1, 2k) pixels across a ray read on either side of its start (k on the left, then k on the right) to tell a
-#: filled area from a line, and (1, 128) the steps of a filled run's march along a ray
-_ACROSS = np.hstack([sign * (_FINE * np.arange(1, int(_MAX_LINE / _FINE) + 1))[None, :] for sign in (1.0, -1.0)])
-_RUN_STEPS = _FINE * np.arange(1, 129)[None, :]
-#: (1, k) where :func:`line_exits` reads a line's ink past a point on it (pixels from there)
-_EXIT_OFFSETS = np.arange(0.0, _MAX_LINE + 1.0 + _FINE, _FINE)[None, :]
+# The points read along (or across) r rays are (k, r) arrays, the rays last: numpy broadcasts a ray's values
+# over k points slowly when the rays are not the last (contiguous) axis.
+#: (_LOOKAHEAD, 1) the march's probes along a ray in one pass, in pixels past the pass's start
+_AHEAD = np.arange(_LOOKAHEAD, dtype=np.float64)[:, None]
+#: (k, 1) where a line's run is read around a ray's arrival near it (pixels from there)
+_CENTRE_OFFSETS = np.arange(-_NEAR - 1.0, _MAX_LINE + _NEAR, _FINE)[:, None]
+#: (2k, 1) pixels across a ray read on either side of its start (k on the left, then k on the right) to tell a
+#: filled area from a line, and (128, 1) the steps of a filled run's march along a ray
+_ACROSS = np.vstack([sign * (_FINE * np.arange(1, int(_MAX_LINE / _FINE) + 1))[:, None] for sign in (1.0, -1.0)])
+_RUN_STEPS = _FINE * np.arange(1, 129)[:, None]
+#: (k, 1) where :func:`line_exits` reads a line's ink past a point on it (pixels from there)
+_EXIT_OFFSETS = np.arange(0.0, _MAX_LINE + 1.0 + _FINE, _FINE)[:, None]
 
-#: the rows of the march's (11, r) ray table: one row per quantity, x before y, so that the (2, r, ...) pixel
+#: the rows of the march's (11, r) ray table: one row per quantity, x before y, so that the (2, ...) pixel
 #: coordinates of a ray's points come in one operation each and one take compacts the whole table
 _ORIGIN, _DIRECTION = slice(0, 2), slice(2, 4)
 #: the pixel box [lo, hi) of the ray's own view (columns, then rows; whole numbers)
@@ -111,13 +113,13 @@ def ray_points(origins, directions, along) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _read_along(image: np.ndarray, rays, along):
-    """Values of ``image`` at the points ``along`` ((r,) or (r, k) float) pixels down the rays of an (11, r) ray
+    """Values of ``image`` at the points ``along`` ((r,) or (k, r) float) pixels down the rays of an (11, r) ray
     table (see :func:`march_to_edges`), and whether each point is inside its ray's view.
 
     The points are :func:`ray_points`' arithmetic, on both coordinates at once.
     """
-    rows = (slice(None),) if along.ndim == 1 else (slice(None), None)
-    origins, directions, lo, hi = (rays[(part, *rows)] for part in (_ORIGIN, _DIRECTION, _BOX_LO, _BOX_HI))
+    # origin, direction and box rows as (2, r) or (2, 1, r) views, in one step
+    origins, directions, lo, hi = rays[: _BOX_HI.stop].reshape((4, 2) + (1,) * (along.ndim - 1) + (-1,))
     return _lookup(image, origins + along * directions, (lo, hi))
 
 
@@ -178,24 +180,24 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0, *, w
     near = _per_ray(np.nan, n)
     # the unfinished rays, compacted each pass so that it touches only them (one take for the whole table)
     active = rays.take((~on_line & in_reach).nonzero()[0], axis=1)
-    row_starts = np.arange(0, active.shape[1] * _LOOKAHEAD, _LOOKAHEAD)  # flat indices of each row's probe 0
+    columns = np.arange(active.shape[1])
     while active.shape[1]:
         # each pass probes a few points one pixel apart (a ray grazing a line still moves fast),
         # then jumps by the clearance at the last one (sphere tracing: never over a line)
-        positions = active[_ALONG, :, None] + _AHEAD
+        positions = _AHEAD + active[_ALONG]  # (_LOOKAHEAD, a)
         clearance, inside = _read_along(field.distance, active, positions)
-        inside &= positions <= active[_REACH, :, None]  # (the reach of an unfinished ray is never NaN)
+        inside &= positions <= active[_REACH]  # (the reach of an unfinished ray is never NaN)
         free = clearance > _NEAR
         free &= inside
-        # each row's first stop, its first probe not free (0 if none), by its flat index (fewer steps than
+        # each ray's first stop, its first probe not free (0 if none), by its flat index (fewer steps than
         # indexing rows and columns)
-        first = free.argmin(axis=1)
-        first += row_starts[: len(first)]
+        columns = columns[: active.shape[1]]
+        first = free.argmin(axis=0) * len(columns) + columns
         # a ray that stopped inside its view and reach stopped near a line (one still marching writes here
         # until it stops)
         arrived = np.where(inside.ravel().take(first), positions.ravel().take(first), np.nan)
         near[active[_INDEX].astype(np.intp)] = arrived
-        active[_ALONG] = positions[:, -1] + np.maximum(clearance[:, -1] - (_NEAR - 0.5), _MIN_STEP)
+        active[_ALONG] = positions[-1] + np.maximum(clearance[-1] - (_NEAR - 0.5), _MIN_STEP)
         active = active.take(free.ravel().take(first).nonzero()[0], axis=1)
     result = _line_centres(field, rays, near)
     inked = (on_line & in_reach).nonzero()[0]
@@ -222,22 +224,22 @@ def _filled_runs(field: EdgeField, rays) -> np.ndarray:
     """
     start = rays[_ALONG]
     # the points across each ray at its start, along (-dy, dx), both sides in one read
-    across = rays[_DIRECTION][::-1, :, None] * np.array([-1.0, 1.0])[:, None, None]
+    across = rays[_DIRECTION][::-1, None, :] * np.array([-1.0, 1.0])[:, None, None]
     start_xy = rays[_ORIGIN] + start * rays[_DIRECTION]
     inked, inside = _lookup(
-        field.mask, start_xy[:, :, None] + _ACROSS * across, (rays[_BOX_LO, :, None], rays[_BOX_HI, :, None])
+        field.mask, start_xy[:, None, :] + _ACROSS * across, (rays[_BOX_LO, None, :], rays[_BOX_HI, None, :])
     )
     inked &= inside
-    filled = inked.all(axis=1)
+    filled = inked.all(axis=0)
     run_end = start.copy()
     active = filled.nonzero()[0]
     while active.size:  # 64 pixels of every unfinished ray per pass
-        along = run_end[active, None] + _RUN_STEPS
+        along = _RUN_STEPS + run_end[active]
         some = rays.take(active, axis=1)
         inked, inside = _read_along(field.mask, some, along)
-        left = ~(inked & inside & (along <= some[_REACH, :, None]))
-        ended = left.any(axis=1)
-        run_end[active] = np.where(ended, along[np.arange(len(active)), np.argmax(left, axis=1)], along[:, -1])
+        left = ~(inked & inside & (along <= some[_REACH]))
+        ended = left.any(axis=0)
+        run_end[active] = np.where(ended, along[np.argmax(left, axis=0), np.arange(len(active))], along[-1])
         active = active[~ended]
     return np.where(filled, run_end, np.nan)
 
@@ -249,20 +251,22 @@ def _line_centres(field: EdgeField, rays, near) -> np.ndarray:
     result = _per_ray(np.nan, len(near))
     if not found.size:
         return result
-    along = np.maximum(near.take(found)[:, None] + _CENTRE_OFFSETS, 0.0)  # (f, k)
-    f, k = along.shape
+    along = np.maximum(_CENTRE_OFFSETS + near.take(found), 0.0)  # (k, f)
+    k, f = along.shape
     inked, inside = _read_along(field.mask, rays.take(found, axis=1), along)
-    # a column off the ink after the last, so that every run has an end: its last column, where ink is
+    # a point off the ink after the last, so that every run has an end: its last point, where ink is
     # followed by none
-    on_line = np.zeros((f, k + 1), bool)
-    np.logical_and(inked, inside, out=on_line[:, :k])
-    run_ends = on_line[:, :k] > on_line[:, 1:]
-    # each row's first run, by flat indices (fewer steps than indexing rows and columns)
-    row_starts = np.arange(0, f * k, k)
-    first, last = on_line.argmax(axis=1), run_ends.argmax(axis=1)
-    ended = last < k - 1  # a run reaching the last column is a filled area: its start is taken
-    first += row_starts
-    last += row_starts
+    on_line = np.zeros((k + 1, f), bool)
+    np.logical_and(inked, inside, out=on_line[:k])
+    run_ends = on_line[:k] > on_line[1:]
+    # each ray's first run, by flat indices (fewer steps than indexing rows and columns)
+    first, last = on_line.argmax(axis=0), run_ends.argmax(axis=0)
+    ended = last < k - 1  # a run reaching the last point is a filled area: its start is taken
+    columns = np.arange(f)
+    first *= f
+    first += columns
+    last *= f
+    last += columns
     hit = run_ends.ravel().take(last)
     start_d, end_d = along.ravel().take(first), along.ravel().take(last)
     centre = np.where(ended, 0.5 * (start_d + end_d), start_d)
@@ -293,18 +297,15 @@ def line_exits(field: EdgeField, origins, directions, along) -> np.ndarray:
     exits : (r,) float, the first distance beyond ``along`` off the ink (at most ``_MAX_LINE`` plus a
         pixel beyond it, for ink wider than a line)
     """
-    distance = np.asarray(along, dtype=np.float64)[:, None] + _EXIT_OFFSETS
+    distance = _EXIT_OFFSETS + np.asarray(along, dtype=np.float64)  # (k, r)
     # ray_points' arithmetic, both coordinates at once
-    xy = (
-        np.asarray(origins, dtype=np.float64).T[:, :, None]
-        + distance * np.asarray(directions, dtype=np.float64).T[:, :, None]
-    )
-    inked, inside = _lookup(field.mask, xy)
+    origins, directions = (np.asarray(a, dtype=np.float64).T[:, None, :] for a in (origins, directions))
+    inked, inside = _lookup(field.mask, origins + distance * directions)
     off = ~(inked & inside)
-    off[:, -1] = True  # ink to the last offset ends there
+    off[-1] = True  # ink to the last offset ends there
     # (flat indices: fewer steps than indexing rows and columns)
-    first = off.argmax(axis=1)
-    first += np.arange(0, distance.size, distance.shape[1])
+    first = off.argmax(axis=0) * distance.shape[1]
+    first += np.arange(distance.shape[1])
     return distance.ravel().take(first)
 
 
