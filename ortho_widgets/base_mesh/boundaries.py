@@ -94,8 +94,10 @@ _EXIT_OFFSETS = np.arange(0.0, _MAX_LINE + 1.0 + _FINE, _FINE)[:, None]
 #: the rows of the march's (11, r) ray table: one row per quantity, x before y, so that the (2, ...) pixel
 #: coordinates of a ray's points come in one operation each and one take compacts the whole table
 _ORIGIN, _DIRECTION = slice(0, 2), slice(2, 4)
-#: the pixel box [lo, hi) of the ray's own view (columns, then rows; whole numbers)
-_BOX_LO, _BOX_HI = slice(4, 6), slice(6, 8)
+#: the pixel box [lo, hi) of the ray's own view: its first column and row, and the column and row past its
+#: last (whole numbers)
+_X0, _Y0, _X1, _Y1 = 4, 5, 6, 7
+_BOX_LO, _BOX_HI = slice(_X0, _Y0 + 1), slice(_X1, _Y1 + 1)
 #: the farthest distance searched, the ray's position in the call, the distance marched so far
 _REACH, _INDEX, _ALONG = 8, 9, 10
 _TABLE_ROWS = 11
@@ -169,11 +171,8 @@ def march_to_edges(field: EdgeField, origins, directions, reach, start=0.0, *, w
     n = len(origins)
     rays = np.empty((_TABLE_ROWS, n))
     rays[_ORIGIN], rays[_DIRECTION] = np.asarray(origins).T, np.asarray(directions).T
-    if window is None:
-        rays[_BOX_LO], rays[_BOX_HI] = 0.0, ((field.shape[1],), (field.shape[0],))
-    else:
-        rays[_BOX_LO], rays[_BOX_HI] = 0.0, np.asarray(window)[:, 1:].T
-        rays[_BOX_LO.start] = window[:, 0]
+    x0, x1, height = (0.0, *field.shape[::-1]) if window is None else np.asarray(window).T
+    rays[_X0], rays[_Y0], rays[_X1], rays[_Y1] = x0, 0.0, x1, height
     rays[_REACH], rays[_INDEX], rays[_ALONG] = reach, np.arange(n), start
     on_line, _ = _read_along(field.mask, rays, rays[_ALONG])
     in_reach = rays[_ALONG] <= rays[_REACH]
