@@ -7,6 +7,8 @@ import trimesh
 from shapes import SIZE, cameras, document_for
 
 from ortho_widgets import reconstruct
+from ortho_widgets.config import Resolution
+from ortho_widgets.document import Part, Stroke
 from ortho_widgets.geometry.cameras import Camera, StereoPair
 from ortho_widgets.geometry.raster import iou, mesh_silhouette
 from ortho_widgets.metrics import volume_iou
@@ -94,3 +96,22 @@ def test_a_part_seen_end_on_keeps_to_its_drawn_outline(view):
     assert iou(mesh_silhouette(refined, pair[other], SIZE), masks[other]) > 0.94
     assert volume_iou([refined], truth) > volume_iou([base], truth) + 0.05  # (measured: 0.76 -> 0.83)
     assert refined.is_volume
+
+
+def test_the_tube_next_to_an_erosion_cap_is_bounded_in_the_other_view():
+    # the pentagon prism seen end-on in front, one end redrawn by an erosion stroke in the side view: the
+    # stroke sets that cap, but the tube beside it still keeps to the front outline
+    truth = wedge_prism()
+    doc, masks = document_for(truth, [[0.0, 0.95, 0.38], [0.0, 0.95, 0.0], [0.0, 0.95, -0.38]])
+    angle = np.linspace(np.pi / 2, -np.pi / 2, 24)  # around the front end, from the top to the bottom
+    cap = np.column_stack((-0.32 - 0.08 * np.cos(angle), 0.9 + 0.3 * np.sin(angle)))  # side plane (h = -Z, Y)
+    doc.parts[0] = Part(
+        doc.parts[0].name, doc.parts[0].alignment, erosions=[Stroke("side", cameras().side.plane_to_pixels(cap))]
+    )
+    mesh = reconstruct(doc).parts["part"]
+    samples, ring = Resolution.samples, Resolution.ring
+    x, y = cameras().front.pixel_coordinates(mesh.vertices[: samples * ring])
+    drawn = cv2.dilate(masks["front"].astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)  # the line's width
+    inside = drawn[np.clip(y.astype(int), 0, SIZE[0] - 1), np.clip(x.astype(int), 0, SIZE[1] - 1)]
+    assert inside.all()
+    assert mesh.is_volume

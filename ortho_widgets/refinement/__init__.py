@@ -20,6 +20,7 @@ from __future__ import annotations
 from functools import partial
 
 import numpy as np
+import trimesh
 
 from ..base_mesh.boundaries import CODE
 from ..geometry.cameras import VIEW_NAMES
@@ -118,28 +119,50 @@ def refine_sections(
     return fit_radii(skeletons, boundaries, radii, scale=cameras.front.pixels_per_unit, floor=floor, settings=settings)
 
 
-def bound_rings_to_outlines(
-    doc, cameras, fields, skeletons, boundaries, offsets, *, settings: RefinementSettings = SETTINGS
-) -> np.ndarray:
+def bound_rings_to_outlines(doc, cameras, fields, skeletons, boundaries, offsets) -> np.ndarray:
     """(c, s, r, 3) ring ``offsets`` shortened where they reach past the drawing's outline (:mod:`.hull`),
     each part bounded by the edges it was searched on (its marks applied), except where its addition
-    strokes set the boundary and near the caps its erosion strokes redraw."""
+    strokes set the boundary. A part with erosion strokes is bounded once its caps are redrawn
+    (:func:`refine_meshes`): the Laplacian editing starts from its unbounded rings."""
     parts = [doc.part(name) for name in skeletons.names]
-    free = np.zeros(skeletons.positions.shape[:2], bool)  # (c, s) the samples near a redrawn cap
-    for index, part in enumerate(parts):
-        if getattr(part, "erosions", None):
-            origins = {view: boundaries[view].origins[index] for view in VIEW_NAMES}
-            free[index] = redrawn_samples(part, origins, margin=settings.cap_margin_rings + 1)
+    later = np.array([bool(getattr(part, "erosions", None)) for part in parts])[:, None, None]
     maps, held, rays = {}, {}, {}
     for view in VIEW_NAMES:
-        maps[view] = []
-        for part in parts:
-            marks = in_view(getattr(part, "marks", None), view)
-            mask = part_edges(fields[view], marks).field.mask if marks else fields[view].mask
-            maps[view].append(region_map(mask))
-        held[view] = (boundaries[view].source != CODE.ADDITION) & ~free[..., None]
+        maps[view] = [_outline_map(fields[view], part, view) for part in parts]
+        held[view] = (boundaries[view].source != CODE.ADDITION) & ~later
         rays[view] = boundaries[view].directions
     return bound_rings(cameras, maps, held, rays, skeletons.positions, offsets)
+
+
+def _outline_map(field, part, view: str):
+    """The :class:`~.regions.RegionMap` of the edges a part is searched on in a view (its marks applied)."""
+    marks = in_view(getattr(part, "marks", None), view)
+    return region_map(part_edges(field, marks).field.mask if marks else field.mask)
+
+
+def _bound_capped_tube(part, index, cameras, fields, skeletons, boundaries, mesh, ring: int, settings):
+    """A part's mesh after its erosion strokes redrew its caps, its tube bounded by the outlines
+    (:mod:`.hull`). The caps stay the strokes' (a hat drawn above the head in one view is the user's, in
+    both views); so does, in each stroke's own view, the tube next to the cap it draws (the rings the
+    editing re-spaced), and a side an addition stroke sets."""
+    vertices = np.asarray(mesh.vertices)
+    positions = skeletons.positions[index]
+    s = len(positions)
+    origins = {view: boundaries[view].origins[index] for view in VIEW_NAMES}
+    maps, held, rays = {}, {}, {}
+    for view in VIEW_NAMES:
+        drawn = redrawn_samples(part, origins, margin=settings.cap_margin_rings + 1, view=view)
+        maps[view] = [_outline_map(fields[view], part, view)]
+        held[view] = ((boundaries[view].source[index] != CODE.ADDITION) & ~drawn[:, None])[None]
+        rays[view] = boundaries[view].directions[index][None]
+    tube = vertices[: s * ring].reshape(1, s, ring, 3)
+    offsets = tube - positions[None, :, None]
+    bounded = bound_rings(cameras, maps, held, rays, positions[None], offsets)
+    if bounded is offsets:
+        return mesh
+    vertices = vertices.copy()
+    vertices[: s * ring] = (positions[None, :, None] + bounded).reshape(-1, 3)
+    return trimesh.Trimesh(vertices, mesh.faces, process=False, validate=False)
 
 
 def refine_meshes(
@@ -158,5 +181,7 @@ def refine_meshes(
             mesh, warnings = erode_caps(
                 part, index, cameras, skeletons, result.geometry[part.name], result.parts[part.name], ring, settings
             )
-            result.parts[part.name] = mesh
+            result.parts[part.name] = _bound_capped_tube(
+                part, index, cameras, fields, skeletons, boundaries, mesh, ring, settings
+            )
             result.warnings.extend(warnings)

@@ -448,12 +448,15 @@ def cap_samples(part, origins: dict) -> np.ndarray:
     return redrawn_samples(part, origins, margin=-1)
 
 
-def redrawn_samples(part, origins: dict, *, margin: int) -> np.ndarray:
-    """(s,) bool: the samples from each end an erosion stroke redraws to ``margin`` samples past its rim
-    (rim included at 0; -1 gives :func:`cap_samples`). ``origins`` as for :func:`cap_samples`."""
+def redrawn_samples(part, origins: dict, *, margin: int, view: str | None = None) -> np.ndarray:
+    """(s,) bool: the samples from each end an erosion stroke (drawn in ``view``, or in any) redraws, to
+    ``margin`` samples past its rim (rim included at 0; -1 gives :func:`cap_samples`). ``origins`` as for
+    :func:`cap_samples`."""
     s = len(next(iter(origins.values())))
     inside = np.zeros(s, bool)
     for stroke in getattr(part, "erosions", None) or []:
+        if view is not None and stroke.view != view:
+            continue
         points = np.asarray(stroke.points, dtype=np.float64)
         samples = origins[stroke.view]
         gap = points[:, None, :] - samples[None]
