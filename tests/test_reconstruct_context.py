@@ -81,3 +81,19 @@ def test_context_at_another_resolution_is_ignored(doc, full):
     alone = reconstruct(doc, samples=30, ring=16, parts=["torso"], context=full)
     reference = reconstruct(doc, samples=30, ring=16, parts=["torso"])
     np.testing.assert_array_equal(alone.parts["torso"].vertices, reference.parts["torso"].vertices)
+
+
+def test_copies_on_pixel_edges_are_bounded_alike_in_any_batch():
+    # eight parts, copies and mirrors of a torso and an arm, left by a random run of edits: their ring
+    # vertices fall on pixel edges, where a batch's round-off (1e-16) once decided which side of the
+    # outline a vertex lay on, and so whether the outline bound pulled it in (0.003 off)
+    crowd = Document.load(DATA / "bounded_copies.json")
+    full = reconstruct(crowd, samples=8, ring=8)
+    for left_out in crowd.part_names:
+        batch = [name for name in crowd.part_names if name != left_out]
+        for parts in (batch, [left_out]):
+            some = reconstruct(crowd, parts=parts, context=full, samples=8, ring=8)
+            for name in parts:
+                np.testing.assert_allclose(
+                    some.parts[name].vertices, full.parts[name].vertices, rtol=0, atol=1e-12, err_msg=name
+                )

@@ -22,6 +22,10 @@ from ..geometry.cameras import VIEW_NAMES
 from .regions import OUTSIDE, PAPER
 
 
+#: pixel coordinates are rounded to this many decimals before they are read (see :func:`bound_rings`)
+_PIXEL_DECIMALS = 6
+
+
 def bound_rings(cameras, maps: dict, held: dict, rays: dict, centres: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """Ring offsets shortened so that no vertex projects outside the drawing in either view.
 
@@ -49,6 +53,10 @@ def bound_rings(cameras, maps: dict, held: dict, rays: dict, centres: np.ndarray
     centre_pixels += origins[:, None]
     vertex_pixels = (projection.T @ offsets.reshape(-1, 3).T).reshape(4, c * s, r) + centre_pixels[:, :, None]
     vertex_pixels = vertex_pixels.reshape(4, -1)
+    # rounded, as the search's rays are: a vertex on a pixel's edge (whole-pixel key points make many) reads
+    # the same pixel in any batch, whose sections agree only to round-off
+    centre_pixels.round(_PIXEL_DECIMALS, out=centre_pixels)
+    vertex_pixels.round(_PIXEL_DECIMALS, out=vertex_pixels)
     high = np.array([w - 2 for view in VIEW_NAMES for w in maps[view][0].classes.shape[::-1]])[:, None]
     cells, centre_cells = _cells(vertex_pixels, high), _cells(centre_pixels, high)
     scale = None
