@@ -254,7 +254,7 @@ def _new_answers(candidates, positions: tuple, state, settings: RefinementSettin
     # final one: every question in one call, each hit against its view's and turn's group (2 view + final)
     pieces = [piece for c in parts for piece in (c.first, c.final)]
     silhouettes = Silhouettes.concatenate(pieces)
-    quad_group = np.arange(len(pieces)).repeat([len(piece) for piece in pieces])
+    starts = np.add.accumulate([0] + [len(piece) for piece in pieces])
     group = 2 * view + ~sees_first
     # (take: numpy's fancy indexing is slower)
     at = involved.take(batch.probe_owner).nonzero()[0]
@@ -264,7 +264,7 @@ def _new_answers(candidates, positions: tuple, state, settings: RefinementSettin
         silhouettes,
         tolerance=settings.outline_tolerance_px,
         nearer_than=batch.probe_depth.take(at) + margin.take(owner),
-        groups=(group.take(owner), quad_group),
+        groups=(group.take(owner), starts),
     )
     hidden[at], doubled[at] = nearer & occluder.take(owner), inside & twin.take(owner)
     at = occluder.take(batch.origin_owner).nonzero()[0]
@@ -274,7 +274,7 @@ def _new_answers(candidates, positions: tuple, state, settings: RefinementSettin
         silhouettes,
         tolerance=ROUND_OFF_PX,
         nearer_than=batch.depth.take(at) + margin.take(owner),
-        groups=(group.take(owner), quad_group),
+        groups=(group.take(owner), starts),
     )[1]
     return answers
 

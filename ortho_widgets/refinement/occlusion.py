@@ -263,8 +263,9 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
     On or inside a quadrilateral: within ``tolerance`` of the inner side of each of its edges, and within
     ``tolerance`` of its bounding box (without the box a thin quadrilateral's widened corners would reach
     far beyond it). Each hit's answer depends on that hit alone, whatever else is asked with it.
-    ``groups``: None, or ((r,) int, (m,) int) groups of the hits and of the quadrilaterals: a hit is then
-    tested against its group's quadrilaterals only (several questions in one call).
+    ``groups``: None, or ((r,) int, (g + 1,) int) the group of each hit (below g) and where each group's
+    quadrilaterals start (group i: ``starts[i]:starts[i + 1]``, ascending): a hit is then tested against
+    its group's quadrilaterals only (several questions in one call).
     """
     if isinstance(hits, tuple):
         x, y = hits
@@ -299,37 +300,55 @@ def coverage(hits, silhouettes: Silhouettes, *, tolerance: float, nearer_than=No
     return inside, nearer
 
 
-def _group_pairs(x, y, lo, hi, hit_group, quad_group) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_box_pairs` of hits and boxes of the same group (``hit_group`` (r,), ``quad_group`` (m,) int).
+def _group_pairs(x, y, lo, hi, hit_group, starts) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_box_pairs` of hits and boxes of the same group: ``hit_group`` (r,) int, below g; the boxes
+    of group i are ``starts[i]:starts[i + 1]`` ((g + 1,) int, ascending).
 
     Only the hits inside the box around their group's boxes go into the pair test: a part's rays probe
-    the whole drawing, another part's silhouette covers a corner of it.
+    the whole drawing, another part's silhouette covers a corner of it. Each hit is then paired with its
+    group's boxes alone, as an (r, w) matrix of box indices (w: the largest group).
     """
-    groups = int(quad_group.max()) + 1
-    group_lo, group_hi = np.full((2, groups), np.inf), np.full((2, groups), -np.inf)
-    np.minimum.at(group_lo, (slice(None), quad_group), lo)
-    np.maximum.at(group_hi, (slice(None), quad_group), hi)
-    group = np.minimum(hit_group, groups - 1)  # a group without boxes has an empty box
-    near_lo, near_hi = group_lo.take(group, axis=1), group_hi.take(group, axis=1)
+    filled = (starts[1:] > starts[:-1]).nonzero()[0]
+    group_lo, group_hi = np.full((2, len(starts) - 1), np.inf), np.full((2, len(starts) - 1), -np.inf)
+    # (reduceat over each group's run of boxes: ufunc.at costs several times more)
+    group_lo[:, filled] = np.minimum.reduceat(lo, starts.take(filled), axis=1)
+    group_hi[:, filled] = np.maximum.reduceat(hi, starts.take(filled), axis=1)
+    near_lo, near_hi = group_lo.take(hit_group, axis=1), group_hi.take(hit_group, axis=1)
     near = ((x >= near_lo[0]) & (x <= near_hi[0]) & (y >= near_lo[1]) & (y <= near_hi[1])).nonzero()[0]
-    near = near[hit_group[near] < groups]
-    pair_hit, pair_quad = _box_pairs(x[near], y[near], lo, hi, hit_group[near], quad_group)
-    return near[pair_hit], pair_quad
+    if not near.size:
+        return near, near
+    group = hit_group.take(near)
+    first = starts.take(group)
+    count = starts.take(group + 1) - first
+    offset = np.arange(count.max())
+    box = first[:, None] + offset  # (r, w); past a group's last box only where masked off by ``count``
+    column = y.take(near)[:, None]
+    # (take with clip: the masked indices past the last box stay in range)
+    pair = (
+        (
+            (offset < count[:, None])
+            & (column >= lo[1].take(box, mode="clip"))
+            & (column <= hi[1].take(box, mode="clip"))
+        )
+        .ravel()
+        .nonzero()[0]
+    )
+    pair_hit, pair_box = near.take(pair // len(offset)), box.ravel().take(pair)
+    at = x.take(pair_hit)
+    keep = (at >= lo[0].take(pair_box)) & (at <= hi[0].take(pair_box))
+    return pair_hit[keep], pair_box[keep]
 
 
-def _box_pairs(x, y, lo, hi, hit_group=None, quad_group=None) -> tuple[np.ndarray, np.ndarray]:
+def _box_pairs(x, y, lo, hi) -> tuple[np.ndarray, np.ndarray]:
     """The (hit, box) index pairs, each (k,) int in flat order, of the (r,) points ``x``, ``y`` inside the
-    m boxes ``lo`` to ``hi`` ((2, m) corners), and of the same group when given ((r,) and (m,) int).
+    m boxes ``lo`` to ``hi`` ((2, m) corners).
 
-    y (and the group) is tested first on the whole (r, m) matrix and x on the pairs that pass: a part's
+    y is tested first on the whole (r, m) matrix and x on the pairs that pass: a part's
     quadrilaterals are mostly short in y (limbs and trunks run down the drawing), so few pass. Where more
     than a quarter do (a part lying across), x is tested on the whole matrix as well.
     """
     column = y[:, None]
     near = (column >= lo[1]) & (column <= hi[1])
-    if hit_group is not None:
-        # (with y: most of the pairs in y are of other groups, and each listed pair costs more)
-        near &= hit_group[:, None] == quad_group
     # (flat indices: nonzero of a 2-D mask costs several times as much)
     pair = near.ravel().nonzero()[0]
     if 4 * len(pair) > near.size:
