@@ -21,7 +21,6 @@ import numpy as np
 from ..geometry.cameras import VIEW_NAMES
 from .regions import OUTSIDE, PAPER
 
-
 #: pixel coordinates are rounded to this many decimals before they are read (see :func:`bound_rings`)
 _PIXEL_DECIMALS = 6
 
