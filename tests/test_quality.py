@@ -19,19 +19,19 @@ sys.path.insert(0, str(BENCHMARKS))
 import quality  # noqa: E402
 
 #: (case, document) -> floors: silhouette IoU front, side, volume IoU, and a ceiling on Chamfer distance, each
-#: just under what benchmarks/quality.py measured (docs/quality.md, raised with the refined search's dip pass and
-#: the hand-placed strokes of quality2, quality3 and session 3): a smooth human in T-pose, a smooth quadruped, a
-#: low-poly toy (not closed: voxel volume IoU), and the penguin's refined document (edge marks and erosion strokes on
-#: its feet, background marks on its wings' creases); the whole
-#: pipeline (``refine=True``) on the document with alignment strokes only and on the one with refinement strokes
+#: just under what benchmarks/quality.py measured (docs/quality.md; raised with the refined search's dip pass,
+#: the hand-placed strokes of quality2, quality3 and sessions 3 and 4, and the outline bound): a smooth human in
+#: T-pose, a smooth quadruped, a low-poly toy (not closed: voxel volume IoU), and the penguin's refined document
+#: (edge marks and erosion strokes on its feet, background marks on its wings' creases); the whole pipeline
+#: (``refine=True``) on the document with alignment strokes only and on the one with refinement strokes
 FLOORS = {
-    ("human_man", "doc.json"): {"front": 0.95, "side": 0.94, "volume": 0.825, "chamfer": 0.0043},
-    ("human_man", "doc_refined.json"): {"front": 0.953, "side": 0.95, "volume": 0.825, "chamfer": 0.0044},
-    ("spot", "doc.json"): {"front": 0.925, "side": 0.93, "volume": 0.815, "chamfer": 0.0111},
-    ("spot", "doc_refined.json"): {"front": 0.945, "side": 0.965, "volume": 0.855, "chamfer": 0.0091},
-    ("platformer", "doc.json"): {"front": 0.945, "side": 0.97, "volume": 0.775, "chamfer": 0.0137},
-    ("platformer", "doc_refined.json"): {"front": 0.945, "side": 0.97, "volume": 0.785, "chamfer": 0.0138},
-    ("penguin", "doc_refined.json"): {"front": 0.958, "side": 0.97, "volume": 0.905, "chamfer": 0.0064},
+    ("human_man", "doc.json"): {"front": 0.96, "side": 0.953, "volume": 0.83, "chamfer": 0.0042},
+    ("human_man", "doc_refined.json"): {"front": 0.958, "side": 0.96, "volume": 0.83, "chamfer": 0.0043},
+    ("spot", "doc.json"): {"front": 0.958, "side": 0.945, "volume": 0.837, "chamfer": 0.0101},
+    ("spot", "doc_refined.json"): {"front": 0.945, "side": 0.967, "volume": 0.857, "chamfer": 0.0091},
+    ("platformer", "doc.json"): {"front": 0.945, "side": 0.97, "volume": 0.778, "chamfer": 0.0137},
+    ("platformer", "doc_refined.json"): {"front": 0.945, "side": 0.97, "volume": 0.785, "chamfer": 0.0135},
+    ("penguin", "doc_refined.json"): {"front": 0.97, "side": 0.971, "volume": 0.903, "chamfer": 0.0064},
 }
 
 
