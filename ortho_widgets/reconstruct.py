@@ -31,6 +31,7 @@ from .base_mesh.sweep import tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances
 from .geometry.cameras import VIEW_NAMES, StereoPair
 from .recent import Recent, ids
+from .refinement import bound_rings_to_outlines, refine_boundaries, refine_meshes, refine_sections
 
 
 @dataclass
@@ -222,8 +223,6 @@ def reconstruct(
         joined=joined_fields(fields),
     )
     if refine:
-        from .refinement import refine_boundaries
-
         (batch, positions, tangents, merged), frozen, settled = _with_context(
             doc, selected, context, cameras, skeletons, boundaries
         )
@@ -239,25 +238,17 @@ def reconstruct(
     radii, more = section_radii(skeletons, boundaries, cameras, tolerances)
     warnings += more
     if refine:
-        from .refinement import refine_sections
-
         floor = tolerances.min_radius_px / cameras.front.pixels_per_unit
         radii = refine_sections(skeletons, boundaries, cameras, radii, floor=floor)
         now = time.perf_counter()
         timings["sections"], clock = (now - clock) * 1e3, now
-    bound = None
-    if refine:
-        from .refinement import bound_rings_to_outlines
-
-        bound = partial(bound_rings_to_outlines, doc, cameras, fields, skeletons, boundaries)
+    bound = partial(bound_rings_to_outlines, doc, cameras, fields, skeletons, boundaries) if refine else None
     meshes, geometry = build_meshes(skeletons, boundaries, radii, resolution, bound=bound)
     now = time.perf_counter()
     timings["mesh"], clock = (now - clock) * 1e3, now
 
     result = Reconstruction(meshes, geometry, warnings, timings)
     if refine:
-        from .refinement import refine_meshes
-
         refine_meshes(doc, selected, cameras, fields, skeletons, boundaries, result, ring=resolution.ring)
         now = time.perf_counter()
         timings["refine"], clock = (now - clock) * 1e3, now
@@ -393,31 +384,33 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
                 f"part {skeletons.names[index]!r}: no edge found for {missing[index]:.0%} of its {view} boundary; "
                 "interpolated (add an addition stroke or an edge mark)"
             )
-        # a side with nothing at all takes the opposite side
+        # a side with nothing at all takes the opposite side (most updates have none: skip the copies)
         w = world[view]
         empty = np.isnan(w).all(axis=1)  # (c, 2)
-        plus, minus = w[..., 0].copy(), w[..., 1].copy()
-        w[..., 0] = np.where(empty[:, None, 0], minus, plus)
-        w[..., 1] = np.where(empty[:, None, 1], plus, minus)
-        np.copyto(vb.source, CODE.FALLBACK, where=empty[:, None, :])  # (broadcast: no mask made)
+        if empty.any():
+            plus, minus = w[..., 0].copy(), w[..., 1].copy()
+            w[..., 0] = np.where(empty[:, None, 0], minus, plus)
+            w[..., 1] = np.where(empty[:, None, 1], plus, minus)
+            np.copyto(vb.source, CODE.FALLBACK, where=empty[:, None, :])  # (broadcast: no mask made)
     front, side = world["front"], world["side"]
     front_none, side_none = np.isnan(front).all(axis=(1, 2)), np.isnan(side).all(axis=(1, 2))
-    both = front_none & side_none
-    for index in both.nonzero()[0]:
-        warnings.append(
-            f"part {skeletons.names[index]!r}: no boundary found in either view; built with a default radius"
-        )
-    default = tolerances.fallback_radius * skeletons.lengths[:, None, None]
-    # a view with nothing takes the other view's mean
-    front_mean, side_mean = _finite_mean(front), _finite_mean(side)
-    world["front"] = np.where(both[:, None, None], default, np.where(front_none[:, None, None], side_mean, front))
-    world["side"] = np.where(both[:, None, None], default, np.where(side_none[:, None, None], front_mean, side))
+    if front_none.any() or side_none.any():
+        both = front_none & side_none
+        for index in both.nonzero()[0]:
+            warnings.append(
+                f"part {skeletons.names[index]!r}: no boundary found in either view; built with a default radius"
+            )
+        default = tolerances.fallback_radius * skeletons.lengths[:, None, None]
+        # a view with nothing takes the other view's mean
+        front_mean, side_mean = _finite_mean(front), _finite_mean(side)
+        front = np.where(both[:, None, None], default, np.where(front_none[:, None, None], side_mean, front))
+        side = np.where(both[:, None, None], default, np.where(side_none[:, None, None], front_mean, side))
     for view in VIEW_NAMES:
         vb = boundaries[view]
         fallback = np.isnan(vb.distance) & (vb.source != CODE.INTERPOLATED) & (vb.source != CODE.OCCLUDED)
         vb.source[fallback] = CODE.FALLBACK
     e1, e2 = skeletons.axes
-    radii = quadrant_radii(world["front"], world["side"], e1, e2, skeletons.m_side)
+    radii = quadrant_radii(front, side, e1, e2, skeletons.m_side)
     floor = tolerances.min_radius_px / cameras.front.pixels_per_unit
     return np.maximum(radii, floor), warnings
 
