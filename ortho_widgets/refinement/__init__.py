@@ -45,7 +45,9 @@ __all__ = [
 def _widths(vb) -> np.ndarray:
     """(c,) each part's typical full width in a view (world units): the median over its samples, NaN where
     nothing was found."""
-    both = vb.world().sum(axis=-1)
+    # the two sides' world distances added per side (a sum over a trailing axis of length 2 is slow)
+    distance, scale = vb.distance, vb.pixels_per_unit
+    both = distance[..., 0] / scale + distance[..., 1] / scale
     both.sort(axis=1)  # NaN sorts last
     found = np.isfinite(both).sum(axis=1)
     # the middle values by flat index (fewer steps than indexing rows and columns)
