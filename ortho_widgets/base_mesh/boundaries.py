@@ -385,8 +385,7 @@ class ViewBoundaries:
         """(c, s, 2, 2) pixel positions of the boundary samples (+m side, -m side), or of the (c, s, 2)
         ``distance`` along the same rays."""
         distance = self.distance if distance is None else distance
-        sign = np.array([1.0, -1.0])[None, None, :, None]
-        return self.origins[:, :, None, :] + sign * distance[..., None] * self.directions[:, :, None, :]
+        return self.origins[:, :, None, :] + _SIDE_SIGNS * distance[..., None] * self.directions[:, :, None, :]
 
     def world(self) -> np.ndarray:
         """(c, s, 2) float, the distances in world units."""
@@ -406,6 +405,10 @@ class ViewBoundaries:
         rows) pairs, ``rows`` a slice of those boundaries' parts (what the refinement sets is dropped)."""
         return cls(*(np.concatenate([getattr(vb, name)[rows] for vb, rows in pieces]) for name in _ROWS))
 
+
+#: (2, 1) the +m and -m sides' signs along a ray (made once: ViewBoundaries.points is called per update)
+_SIDE_SIGNS = np.array([[1.0], [-1.0]])
+_SIDE_SIGNS.flags.writeable = False
 
 #: the ViewBoundaries fields with one row per part, in constructor order
 _ROWS = ("origins", "directions", "pixels_per_unit", "distance", "source")
