@@ -217,15 +217,18 @@ def pass_dips(
     begins, ends = ink.copy(), ink  # (ink's values are not read again)
     begins[:, 1:] &= off_ink[:, :-1]
     ends[:, :-1] &= off_ink[:, 1:]
-    begun = np.maximum.accumulate(np.where(begins, np.arange(ink.shape[1]), 0), axis=1)  # where each run began
-    # as flat indices (fewer steps than indexing rows and columns)
-    begun += np.arange(0, along.size, along.shape[1])[:, None]
+    # where each run began, as flat indices (fewer steps than indexing rows and columns; before a row's first
+    # run they point elsewhere, but no line is found there)
+    flat = np.arange(along.size).reshape(along.shape)
+    begun = np.maximum.accumulate(np.where(begins, flat, 0), axis=1)
     centre = 0.5 * (along.ravel().take(begun) + along)
     crossed = begins.cumsum(axis=1)  # the dip's own line is the first
     good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None])
     good &= (crossed >= 2) & (crossed <= settings.max_crossings + 1)
-    found = good.any(axis=1)
-    distance[ray[found]] = centre[found, good[found].argmax(axis=1)]
+    # each ray's first good read, by flat index (a row with none picks its first read, which is not good)
+    pick = flat[:, 0] + good.argmax(axis=1)
+    found = good.ravel().take(pick)
+    distance[ray[found]] = centre.ravel().take(pick[found])
     return distance
 
 
