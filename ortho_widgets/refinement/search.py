@@ -359,12 +359,12 @@ def refine_view(
     vb.hidden = np.full((c, s, 2, 2), np.nan)
     diagonal = float(np.hypot(*field.shape))
     rays_o, rays_d = part_rays(vb) if rays is None else rays
-    toward = camera.toward
     # rounded, so that parts moved by whole pixels (one depth margin apart) compare alike in any batch
     depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s).round(DEPTH_DECIMALS)
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
-    end_on = medians(np.abs(tangents @ toward)) > _END_ON
+    facing = np.abs(tangents @ camera.toward)  # (c, s) how much each tangent points at the camera
+    end_on = medians(facing) > _END_ON
     if end_on.any():  # (mostly none: three steps saved)
         depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
@@ -404,7 +404,7 @@ def refine_view(
         lo, hi, depth.min(axis=1), depth.max(axis=1), twin, tolerance=settings.outline_tolerance_px, margin=margin
     )
     # an end section seen obliquely: its depth half-width times how much the tangent points at the camera
-    tilt = np.abs(tangents.take([0, -1], axis=1) @ toward)  # (take: fancy indexing copies slower)
+    tilt = facing.take([0, -1], axis=1)  # (take: fancy indexing copies slower)
     # an unknown (NaN) width as 0: np.nan_to_num in fewer steps (a width, a median of hits, is never infinite)
     known_widths = np.where(np.isnan(other_widths), 0.0, other_widths)
     end_height = 0.5 * known_widths[:, None] * tilt * camera.pixels_per_unit
