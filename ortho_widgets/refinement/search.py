@@ -217,15 +217,18 @@ def pass_dips(
     begins, ends = ink.copy(), ink  # (ink's values are not read again)
     begins[:, 1:] &= off_ink[:, :-1]
     ends[:, :-1] &= off_ink[:, 1:]
-    begun = np.maximum.accumulate(np.where(begins, np.arange(ink.shape[1]), 0), axis=1)  # where each run began
-    # as flat indices (fewer steps than indexing rows and columns)
-    begun += np.arange(0, along.size, along.shape[1])[:, None]
+    # where each run began, as flat indices (fewer steps than indexing rows and columns; before a row's first
+    # run they point elsewhere, but no line is found there)
+    flat = np.arange(along.size).reshape(along.shape)
+    begun = np.maximum.accumulate(np.where(begins, flat, 0), axis=1)
     centre = 0.5 * (along.ravel().take(begun) + along)
     crossed = begins.cumsum(axis=1)  # the dip's own line is the first
     good = ends & (np.abs(centre - target[:, None]) <= (limit - target)[:, None])
     good &= (crossed >= 2) & (crossed <= settings.max_crossings + 1)
-    found = good.any(axis=1)
-    distance[ray[found]] = centre[found, good[found].argmax(axis=1)]
+    # each ray's first good read, by flat index (a row with none picks its first read, which is not good)
+    pick = flat[:, 0] + good.argmax(axis=1)
+    found = good.ravel().take(pick)
+    distance[ray[found]] = centre.ravel().take(pick[found])
     return distance
 
 
@@ -356,12 +359,12 @@ def refine_view(
     vb.hidden = np.full((c, s, 2, 2), np.nan)
     diagonal = float(np.hypot(*field.shape))
     rays_o, rays_d = part_rays(vb) if rays is None else rays
-    toward = camera.toward
     # rounded, so that parts moved by whole pixels (one depth margin apart) compare alike in any batch
     depth = camera.depth(positions.reshape(-1, 3)).reshape(c, s).round(DEPTH_DECIMALS)
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
-    end_on = medians(np.abs(tangents @ toward)) > _END_ON
+    facing = np.abs(tangents @ camera.toward)  # (c, s) how much each tangent points at the camera
+    end_on = medians(facing) > _END_ON
     if end_on.any():  # (mostly none: three steps saved)
         depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
@@ -401,7 +404,7 @@ def refine_view(
         lo, hi, depth.min(axis=1), depth.max(axis=1), twin, tolerance=settings.outline_tolerance_px, margin=margin
     )
     # an end section seen obliquely: its depth half-width times how much the tangent points at the camera
-    tilt = np.abs(tangents.take([0, -1], axis=1) @ toward)  # (take: fancy indexing copies slower)
+    tilt = facing.take([0, -1], axis=1)  # (take: fancy indexing copies slower)
     # an unknown (NaN) width as 0: np.nan_to_num in fewer steps (a width, a median of hits, is never infinite)
     known_widths = np.where(np.isnan(other_widths), 0.0, other_widths)
     end_height = 0.5 * known_widths[:, None] * tilt * camera.pixels_per_unit
