@@ -67,9 +67,18 @@ def test_vertices_are_left_alone_where_the_drawing_does_not_bound_them():
 def wedge_prism(length: float = 0.8) -> trimesh.Trimesh:
     """A prism along Z whose section is a pentagon pointing down (a chest between the front legs)."""
     section = np.array([[-0.25, 1.2], [0.25, 1.2], [0.25, 0.85], [0.0, 0.6], [-0.25, 0.85]])
-    path = trimesh.path.polygons.Polygon(section)
-    prism = trimesh.creation.extrude_polygon(path, length)
-    prism.apply_translation([0.0, 0.0, -length / 2])
+    n = len(section)
+    ends = [np.column_stack((section, np.full(n, z))) for z in (-length / 2, length / 2)]
+    k = np.arange(n)
+    sides = np.concatenate(
+        (np.column_stack((k, (k + 1) % n, n + k)), np.column_stack(((k + 1) % n, n + (k + 1) % n, n + k)))
+    )
+    fan = np.column_stack((np.zeros(n - 2, int), k[1:-1], k[2:]))  # the pentagon is convex
+    faces = np.concatenate((sides, fan[:, ::-1], fan + n))
+    prism = trimesh.Trimesh(np.concatenate(ends), faces, process=False)
+    if prism.volume < 0:
+        prism.invert()
+    assert prism.is_volume
     return prism
 
 
