@@ -10,7 +10,8 @@
 * :func:`bound_rings_to_outlines` while meshing: no ring vertex reaches past the drawing's outline in
   either view (:mod:`.hull`);
 * :func:`refine_meshes` after meshing: erosion strokes deform end caps by Laplacian editing
-  (:mod:`.erosion`), and Eq. 5's residuals go into ``result.fit``.
+  (:mod:`.erosion`), then those parts' tubes are bounded by the outlines too, and Eq. 5's residuals go
+  into ``result.fit``.
 
 Method notes: ``docs/method.md``.
 """
@@ -170,7 +171,8 @@ def _bound_capped_tube(part, index, cameras, fields, skeletons, boundaries, mesh
 def refine_meshes(
     doc, parts, cameras, fields, skeletons, boundaries, result, *, ring: int, settings: RefinementSettings = SETTINGS
 ) -> None:
-    """Deform the end caps of parts with erosion strokes and record Eq. 5's residuals, in place.
+    """Deform the end caps of parts with erosion strokes, bound their tubes by the outlines
+    (:func:`_bound_capped_tube`) and record Eq. 5's residuals, in place.
 
     ``result.parts`` gets the edited meshes, ``result.warnings`` any problem, and ``result.fit`` the
     contour residual of every part in each view (pixels, :func:`.fit.contour_residuals`, of the meshes
