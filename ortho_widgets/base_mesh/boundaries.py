@@ -385,7 +385,7 @@ class ViewBoundaries:
         """(c, s, 2, 2) pixel positions of the boundary samples (+m side, -m side), or of the (c, s, 2)
         ``distance`` along the same rays."""
         distance = self.distance if distance is None else distance
-        return self.origins[:, :, None, :] + _SIDE_SIGNS * distance[..., None] * self.directions[:, :, None, :]
+        return self.origins[:, :, None, :] + _SIDES * distance[..., None] * self.directions[:, :, None, :]
 
     def world(self) -> np.ndarray:
         """(c, s, 2) float, the distances in world units."""
@@ -405,10 +405,6 @@ class ViewBoundaries:
         rows) pairs, ``rows`` a slice of those boundaries' parts (what the refinement sets is dropped)."""
         return cls(*(np.concatenate([getattr(vb, name)[rows] for vb, rows in pieces]) for name in _ROWS))
 
-
-#: (2, 1) the +m and -m sides' signs along a ray (made once: ViewBoundaries.points is called per update)
-_SIDE_SIGNS = np.array([[1.0], [-1.0]])
-_SIDE_SIGNS.flags.writeable = False
 
 #: the ViewBoundaries fields with one row per part, in constructor order
 _ROWS = ("origins", "directions", "pixels_per_unit", "distance", "source")
@@ -441,8 +437,10 @@ def view_rays(camera, positions: np.ndarray, measured: np.ndarray):
     return origins.round(_RAY_DECIMALS, out=origins), directions.round(_RAY_DECIMALS, out=directions), scale
 
 
-#: the signs of the two rays of a sample, along +m and -m, as (2, 1) factors of its direction
+#: the signs of the two rays of a sample, along +m and -m, as (2, 1) factors of its direction (made once:
+#: the search and ViewBoundaries.points use it on every update)
 _SIDES = np.array([[1.0], [-1.0]])
+_SIDES.flags.writeable = False
 
 
 def search_views(fields: dict, cameras, positions, measured: dict, *, joined=None) -> dict:
