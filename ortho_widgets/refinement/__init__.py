@@ -128,13 +128,21 @@ def bound_rings_to_outlines(doc, cameras, fields, skeletons, boundaries, offsets
     strokes set the boundary. A part with erosion strokes is bounded once its caps are redrawn
     (:func:`refine_meshes`): the Laplacian editing starts from its unbounded rings."""
     parts = [doc.part(name) for name in skeletons.names]
-    later = np.array([bool(getattr(part, "erosions", None)) for part in parts])[:, None, None]
+    later = np.array([bool(getattr(part, "erosions", None)) for part in parts])[:, None]
+    free = dict.fromkeys(VIEW_NAMES, later)
+    return bound_rings(cameras, *_outline_terms(parts, fields, boundaries, free), skeletons.positions, offsets)
+
+
+def _outline_terms(parts, fields, boundaries, free) -> tuple[dict, dict, dict]:
+    """:func:`.hull.bound_rings`' ``maps``, ``held`` and ``rays`` for c ``parts`` with ``boundaries``: each part
+    bounded by the edges it is searched on (its marks applied) except on a side an addition stroke sets and at
+    the samples ``free`` (view -> (c, s) or (c, 1) bool) leaves to the user's strokes."""
     maps, held, rays = {}, {}, {}
     for view in VIEW_NAMES:
         maps[view] = [_outline_map(fields[view], part, view) for part in parts]
-        held[view] = (boundaries[view].source != CODE.ADDITION) & ~later
+        held[view] = (boundaries[view].source != CODE.ADDITION) & ~free[view][..., None]
         rays[view] = boundaries[view].directions
-    return bound_rings(cameras, maps, held, rays, skeletons.positions, offsets)
+    return maps, held, rays
 
 
 def _outline_map(field, part, view: str):
@@ -151,16 +159,12 @@ def _bound_capped_tube(part, index, cameras, fields, skeletons, boundaries, mesh
     vertices = np.asarray(mesh.vertices)
     positions = skeletons.positions[index]
     s = len(positions)
-    origins = {view: boundaries[view].origins[index] for view in VIEW_NAMES}
-    maps, held, rays = {}, {}, {}
-    for view in VIEW_NAMES:
-        drawn = redrawn_samples(part, origins, margin=settings.cap_margin_rings + 1, view=view)
-        maps[view] = [_outline_map(fields[view], part, view)]
-        held[view] = ((boundaries[view].source[index] != CODE.ADDITION) & ~drawn[:, None])[None]
-        rays[view] = boundaries[view].directions[index][None]
-    tube = vertices[: s * ring].reshape(1, s, ring, 3)
-    offsets = tube - positions[None, :, None]
-    bounded = bound_rings(cameras, maps, held, rays, positions[None], offsets)
+    own = {view: boundaries[view].take([index]) for view in VIEW_NAMES}
+    origins = {view: own[view].origins[0] for view in VIEW_NAMES}
+    margin = settings.cap_margin_rings + 1
+    free = {view: redrawn_samples(part, origins, margin=margin, view=view)[None] for view in VIEW_NAMES}
+    offsets = vertices[: s * ring].reshape(1, s, ring, 3) - positions[None, :, None]
+    bounded = bound_rings(cameras, *_outline_terms([part], fields, own, free), positions[None], offsets)
     if bounded is offsets:
         return mesh
     vertices = vertices.copy()
