@@ -851,8 +851,8 @@ def _same_mesh(a: trimesh.Trimesh, b: trimesh.Trimesh) -> bool:
 
 
 def _same_values(a, b) -> bool:
-    """Whether ``a`` and ``b`` hold the same values bit for bit: arrays (shape, dtype and bytes), dicts and
-    dataclasses of them (a :class:`PartGeometry`, its :class:`Contacts` and silhouettes), other values by
+    """Whether ``a`` and ``b`` hold the same values bit for bit: arrays (shape, dtype and bytes), dicts, lists,
+    tuples and dataclasses of them (a :class:`PartGeometry`, its :class:`Contacts` and silhouettes), other values by
     ``repr`` (a float's is exact: -0.0 and 0.0 differ, NaN is NaN)."""
     if a is b:
         return True
@@ -860,6 +860,8 @@ def _same_values(a, b) -> bool:
         return isinstance(b, np.ndarray) and a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
     if isinstance(a, dict):
         return isinstance(b, dict) and a.keys() == b.keys() and all(_same_values(a[key], b[key]) for key in a)
+    if isinstance(a, list | tuple):  # (not by repr: numpy shortens a long array's)
+        return type(a) is type(b) and len(a) == len(b) and all(map(_same_values, a, b))
     if is_dataclass(a):
         return type(a) is type(b) and all(
             _same_values(getattr(a, field.name), getattr(b, field.name)) for field in fields(a)
