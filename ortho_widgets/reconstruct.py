@@ -376,9 +376,10 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     world = {view: fill_missing(boundaries[view].world(), skeletons.t) for view in VIEW_NAMES}
     for view in VIEW_NAMES:
         vb: ViewBoundaries = boundaries[view]
-        # hidden samples (OCCLUDED) are the refinement's to report
-        # (the flags' mean as their count over the size: fewer steps)
-        missing = (np.isnan(vb.distance) & (vb.source != CODE.OCCLUDED)).sum(axis=(1, 2)) / vb.source[0].size
+        # hidden samples (OCCLUDED) are the refinement's to report, and those an erosion stroke's cap redraws
+        # (CAPPED) its stroke's (the flags' mean as their count over the size: fewer steps)
+        left = (vb.source != CODE.OCCLUDED) & (vb.source != CODE.CAPPED)
+        missing = (np.isnan(vb.distance) & left).sum(axis=(1, 2)) / vb.source[0].size
         for index in (missing > 0.5).nonzero()[0]:
             warnings.append(
                 f"part {skeletons.names[index]!r}: no edge found for {missing[index]:.0%} of its {view} boundary; "
@@ -407,8 +408,10 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         side = np.where(both[:, None, None], default, np.where(side_none[:, None, None], front_mean, side))
     for view in VIEW_NAMES:
         vb = boundaries[view]
-        fallback = np.isnan(vb.distance) & (vb.source != CODE.INTERPOLATED) & (vb.source != CODE.OCCLUDED)
-        vb.source[fallback] = CODE.FALLBACK
+        source = vb.source
+        fallback = np.isnan(vb.distance) & (source != CODE.INTERPOLATED) & (source != CODE.OCCLUDED)
+        fallback &= source != CODE.CAPPED
+        source[fallback] = CODE.FALLBACK
     e1, e2 = skeletons.axes
     radii = quadrant_radii(front, side, e1, e2, skeletons.m_side)
     floor = tolerances.min_radius_px / cameras.front.pixels_per_unit

@@ -17,6 +17,7 @@ from refinement_scenes import (
 from shapes import cameras
 
 from ortho_widgets import reconstruct
+from ortho_widgets.base_mesh.boundaries import Source
 from ortho_widgets.base_mesh.sweep import tube_faces, tube_vertices
 from ortho_widgets.refinement.erosion import capped_tube_faces, laplacian_edit
 
@@ -73,6 +74,22 @@ def test_the_stroke_sets_the_cap_wherever_the_skeleton_ends(skeleton_top, below)
     for view in HALF:
         assert band_iou(mesh, masks[view], view, RIM - 0.02, RIM + DOME + 0.05) >= 0.95, view
     check_mesh(mesh)
+
+
+def test_samples_a_cap_redraws_are_its_and_not_missing_edges():
+    """A part mostly inside its erosion caps: those samples say CAPPED, and no warning asks for the edges
+    the stroke replaces (the stroke's own warnings still come)."""
+    masks = dome_masks()
+    keys = [[0.0, RIM - 0.1, 0.0], [0.0, RIM + DOME - 0.01, 0.0]]  # 70 % of the skeleton under the dome
+    erosions = [(view, dome_outline(HALF[view], RIM, DOME)) for view in HALF]
+    result = reconstruct(document(masks, [part("p", keys, erosions=erosions)]))
+    assert not [w for w in result.warnings if "no edge found" in w]
+    assert any("deeper than half" in w for w in result.warnings)
+    for view in HALF:
+        sources = result.geometry["p"].sources[view]
+        assert (sources[-20:] == Source.CAPPED).all()
+        assert (sources[:10] == Source.EDGE).all()
+        assert 0.5 < (sources == Source.CAPPED).mean() < 0.8
 
 
 def test_a_stroke_drawn_past_the_outline_is_followed():

@@ -345,6 +345,7 @@ class Source(IntEnum):
     INTERPOLATED = 3  #: no edge within reach: interpolated from the samples around it
     FALLBACK = 4  #: nothing found on that side at all: taken from the other side or a default
     MARK = 5  #: an edge mark
+    CAPPED = 6  #: inside an end cap that an erosion stroke redraws: left to the cap (interpolated)
 
 
 #: the :class:`Source` codes as plain ints (``CODE.OCCLUDED``), for numpy expressions: an IntEnum member

@@ -480,19 +480,22 @@ def refine_view(
             hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
             on_cap = np.min([polyline_distance(hits, stroke) for stroke in caps[p]], axis=0)
             distance[on_cap <= settings.outline_tolerance_px] = np.nan
-        distance[capped[p].repeat(2)] = np.nan
+        in_cap = capped[p].repeat(2)
+        distance[in_cap] = np.nan
         source = np.where(np.isfinite(distance), CODE.EDGE, np.where(passed, CODE.OCCLUDED, CODE.INTERPOLATED))
         if edges[p] is not None:
             hits = rays_o[p] + np.nan_to_num(distance)[:, None] * rays_d[p]
             on_mark, inside = pixel_values(edges[p].marked, hits)
             source[np.isfinite(distance) & on_mark & inside] = CODE.MARK
         vb.distance[p] = distance.reshape(s, 2)
-        vb.source[p] = source.reshape(s, 2).astype(np.int8)
         if passed.any():
             # a skeleton sample covered by a nearer part says nothing of where its hidden boundary begins
             covered_origin = hidden_hits(vb.origins[p], depth[p], others, tolerance=ROUND_OFF_PX, margin=margin)
             span[covered_origin.repeat(2)] = np.nan
+            # (a hidden sample in a redrawn cap keeps its span: the tube there still reaches past the occluder)
             vb.hidden[p] = np.where((source == CODE.OCCLUDED)[:, None], span, np.nan).reshape(s, 2, 2)
+        source[in_cap] = CODE.CAPPED
+        vb.source[p] = source.reshape(s, 2).astype(np.int8)
         occluded = np.count_nonzero(source == CODE.OCCLUDED) / source.size
         if occluded > 0.5:
             warnings.append(
