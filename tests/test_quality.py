@@ -20,17 +20,17 @@ import quality  # noqa: E402
 
 #: (case, document) -> floors: silhouette IoU front, side, volume IoU, and a ceiling on Chamfer distance, each
 #: just under what benchmarks/quality.py measured (docs/quality.md; raised with the refined search's dip pass,
-#: the hand-placed strokes of quality2, quality3 and sessions 3 and 4, and the outline bound): a smooth human in
+#: the hand-placed strokes of quality2, quality3 and sessions 3 to 5, and the outline bound): a smooth human in
 #: T-pose, a smooth quadruped, a low-poly toy (not closed: voxel volume IoU), and the penguin's refined document
 #: (edge marks and erosion strokes on its feet, background marks on its wings' creases); the whole pipeline
 #: (``refine=True``) on the document with alignment strokes only and on the one with refinement strokes
 FLOORS = {
     ("human_man", "doc.json"): {"front": 0.96, "side": 0.953, "volume": 0.83, "chamfer": 0.0042},
-    ("human_man", "doc_refined.json"): {"front": 0.958, "side": 0.96, "volume": 0.83, "chamfer": 0.0043},
+    ("human_man", "doc_refined.json"): {"front": 0.958, "side": 0.96, "volume": 0.843, "chamfer": 0.0041},
     ("spot", "doc.json"): {"front": 0.958, "side": 0.945, "volume": 0.837, "chamfer": 0.0101},
     ("spot", "doc_refined.json"): {"front": 0.945, "side": 0.967, "volume": 0.857, "chamfer": 0.0091},
-    ("platformer", "doc.json"): {"front": 0.945, "side": 0.97, "volume": 0.778, "chamfer": 0.0137},
-    ("platformer", "doc_refined.json"): {"front": 0.945, "side": 0.97, "volume": 0.785, "chamfer": 0.0135},
+    ("platformer", "doc.json"): {"front": 0.965, "side": 0.97, "volume": 0.794, "chamfer": 0.013},
+    ("platformer", "doc_refined.json"): {"front": 0.961, "side": 0.97, "volume": 0.801, "chamfer": 0.0127},
     ("penguin", "doc_refined.json"): {"front": 0.97, "side": 0.971, "volume": 0.903, "chamfer": 0.0064},
 }
 
