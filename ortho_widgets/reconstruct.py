@@ -378,8 +378,8 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         vb: ViewBoundaries = boundaries[view]
         # hidden samples (OCCLUDED) are the refinement's to report, and those an erosion stroke's cap redraws
         # (CAPPED) its stroke's (the flags' mean as their count over the size: fewer steps)
-        left = (vb.source != CODE.OCCLUDED) & (vb.source != CODE.CAPPED)
-        missing = (np.isnan(vb.distance) & left).sum(axis=(1, 2)) / vb.source[0].size
+        counted = (vb.source != CODE.OCCLUDED) & (vb.source != CODE.CAPPED)
+        missing = (np.isnan(vb.distance) & counted).sum(axis=(1, 2)) / vb.source[0].size
         for index in (missing > 0.5).nonzero()[0]:
             warnings.append(
                 f"part {skeletons.names[index]!r}: no edge found for {missing[index]:.0%} of its {view} boundary; "
