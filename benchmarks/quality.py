@@ -247,9 +247,10 @@ def quality_markdown(scores: dict) -> str:
             continue
         lines += [
             "",
-            f"Targets: mean silhouette IoU >= {TARGETS['silhouette']} in both views (front "
-            f"{'met' if ok['front'] else 'MISSED'}, side {'met' if ok['side'] else 'MISSED'}), mean volume IoU >= "
-            f"{TARGETS['volume']} ({'met' if ok['volume'] else 'MISSED'}).",
+            # (the means to four places here: the table's three can round a miss up to the target)
+            f"Targets: mean silhouette IoU >= {TARGETS['silhouette']} in both views (front {m['front']:.4f} "
+            f"{'met' if ok['front'] else 'MISSED'}, side {m['side']:.4f} {'met' if ok['side'] else 'MISSED'}), "
+            f"mean volume IoU >= {TARGETS['volume']} ({m['volume']:.4f} {'met' if ok['volume'] else 'MISSED'}).",
             "",
         ]
     lines += [
