@@ -183,5 +183,21 @@ def test_laplacian_editing_moves_only_the_free_vertices_along_their_normals():
     assert np.all(np.diff(height[: n // 2 + 1]) > 0) and np.allclose(height, height[::-1], atol=1e-9)
 
 
+def test_laplacian_editing_of_a_degenerate_surface_moves_nothing_and_says_so():
+    """Faces of zero area (a grid folded onto a line) leave the normal equations singular: the free
+    vertices come back NaN, for the caller's check to reject, and the fixed ones as they were."""
+    xs = np.tile(np.arange(4.0), 4)
+    vertices = np.column_stack([xs, np.zeros(16), np.zeros(16)])
+    quads = [(i * 4 + j, i * 4 + j + 1, (i + 1) * 4 + j + 1, (i + 1) * 4 + j) for i in range(3) for j in range(3)]
+    faces = np.array([tri for a, b, c, d in quads for tri in ((a, b, c), (a, c, d))])
+    region, handles = np.array([5, 6, 9, 10]), np.array([5])
+    edited = laplacian_edit(
+        vertices, faces, region, handles, vertices[handles] + [0.0, 0.0, 0.5], flat=np.array([], int)
+    )
+    assert np.isnan(edited[[6, 9, 10]]).all()
+    fixed = np.setdiff1d(np.arange(16), region)
+    np.testing.assert_array_equal(edited[fixed], vertices[fixed])
+
+
 def test_planar_caps_are_the_base_mesh_fans():
     np.testing.assert_array_equal(capped_tube_faces(7, 9, 1, 1), tube_faces(7, 9))

@@ -228,7 +228,8 @@ def laplacian_edit(vertices, faces, region, handles, targets, *, flat) -> np.nda
 
     Returns
     -------
-    vertices : (n, 3) float, edited. Each free vertex of the region moves along its normal by t_i; the
+    vertices : (n, 3) float, edited (NaN at the free vertices when the system is singular, as on a degenerate
+        surface). Each free vertex of the region moves along its normal by t_i; the
         t minimise ``sum_i |(L x)_i - delta_i|^2`` over the rows of the region and of its fixed one-ring,
         with the fixed vertices and the handles as hard constraints. L has cotangent weights
         (:func:`cotangent_laplacian`); moving along normals keeps the vertices from sliding over the
@@ -253,9 +254,12 @@ def laplacian_edit(vertices, faces, region, handles, targets, *, flat) -> np.nda
     # has its own Laplacian row, so ``a`` has full column rank): SuperLU's symmetric mode factors them without
     # pivoting, two to three times faster than its general mode
     normal = (a.T @ a).tocsc()
-    factor = splu(normal, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
-    t = factor.solve(a.T @ rhs)
-    result[free] += t[:, None] * normals
+    try:
+        factor = splu(normal, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+    except RuntimeError:  # exactly singular (degenerate faces: a zero normal): no edit, the caller falls back
+        result[free] = np.nan
+        return result
+    result[free] += factor.solve(a.T @ rhs)[:, None] * normals
     return result
 
 
