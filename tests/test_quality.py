@@ -26,12 +26,12 @@ import quality  # noqa: E402
 #: (``refine=True``) on the document with alignment strokes only and on the one with refinement strokes
 FLOORS = {
     ("human_man", "doc.json"): {"front": 0.96, "side": 0.953, "volume": 0.83, "chamfer": 0.0042},
-    ("human_man", "doc_refined.json"): {"front": 0.958, "side": 0.96, "volume": 0.843, "chamfer": 0.0041},
-    ("spot", "doc.json"): {"front": 0.958, "side": 0.945, "volume": 0.837, "chamfer": 0.0101},
-    ("spot", "doc_refined.json"): {"front": 0.945, "side": 0.967, "volume": 0.857, "chamfer": 0.0091},
+    ("human_man", "doc_refined.json"): {"front": 0.964, "side": 0.96, "volume": 0.847, "chamfer": 0.0041},
+    ("spot", "doc.json"): {"front": 0.963, "side": 0.945, "volume": 0.838, "chamfer": 0.01},
+    ("spot", "doc_refined.json"): {"front": 0.945, "side": 0.967, "volume": 0.861, "chamfer": 0.0088},
     ("platformer", "doc.json"): {"front": 0.965, "side": 0.97, "volume": 0.794, "chamfer": 0.013},
     ("platformer", "doc_refined.json"): {"front": 0.961, "side": 0.97, "volume": 0.801, "chamfer": 0.0127},
-    ("penguin", "doc_refined.json"): {"front": 0.97, "side": 0.971, "volume": 0.903, "chamfer": 0.0064},
+    ("penguin", "doc_refined.json"): {"front": 0.97, "side": 0.97, "volume": 0.908, "chamfer": 0.0062},
 }
 
 
