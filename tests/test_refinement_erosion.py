@@ -183,7 +183,7 @@ def test_laplacian_editing_moves_only_the_free_vertices_along_their_normals():
     assert np.all(np.diff(height[: n // 2 + 1]) > 0) and np.allclose(height, height[::-1], atol=1e-9)
 
 
-def test_laplacian_editing_of_a_degenerate_surface_moves_nothing_and_says_so():
+def test_laplacian_editing_of_a_degenerate_surface_returns_its_free_vertices_as_nan():
     """Faces of zero area (a grid folded onto a line) leave the normal equations singular: the free
     vertices come back NaN, for the caller's check to reject, and the fixed ones as they were."""
     xs = np.tile(np.arange(4.0), 4)
