@@ -481,6 +481,16 @@ def test_any_corruption_gives_a_document_error_never_a_crash(data):
         assert error.problems and all(": " in p for p in error.problems)
 
 
+def test_a_huge_finite_origin_is_a_document_error_not_an_overflow():
+    # found by the corruption test: the side view's origin row at the largest float puts every key point's Y
+    # beyond what the disagreement can hold
+    doc = spec_example()
+    doc["views"]["side"]["origin"][1] = 1.7976931348623157e308
+    with pytest.raises(DocumentError) as caught:
+        Document.from_dict(doc)
+    assert any("off its epipolar line" in p and "inf front pixels" in p for p in caught.value.problems)
+
+
 # -- lookups ----------------------------------------------------------------------------------------------
 def test_missing_part_error_names_it_and_is_a_key_error():
     doc = Document.from_dict(spec_example())

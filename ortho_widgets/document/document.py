@@ -434,13 +434,16 @@ def _under(path: str, reported: tuple[str, ...]) -> bool:
 def _epipolar_problems(cameras: StereoPair, part: Part, path: str) -> list[str]:
     """Key points whose front and side Y disagree by more than :data:`EPIPOLAR_TOLERANCE_PX` front pixels."""
     front, side = part.alignment["front"], part.alignment["side"]
-    _, disagreement = cameras.triangulate(front, side)
+    # finite but huge calibrations (an origin of 1e308) overflow to an infinite disagreement: a problem, not
+    # a floating-point warning
+    with np.errstate(over="ignore", invalid="ignore"):
+        _, disagreement = cameras.triangulate(front, side)
     name = json.dumps(part.name)
     return [
         f"{path}.alignment: key point {i} of part {name} is {disagreement[i]:.3g} front pixels "
         f"off its epipolar line (front y={show(front[i, 1])}, side y={show(side[i, 1])}); "
         f"the views must agree within {show(EPIPOLAR_TOLERANCE_PX)} pixel"
-        for i in np.flatnonzero(disagreement > EPIPOLAR_TOLERANCE_PX + _ROUNDOFF)
+        for i in np.flatnonzero(~(disagreement <= EPIPOLAR_TOLERANCE_PX + _ROUNDOFF))  # (NaN: off too)
     ]
 
 
