@@ -20,7 +20,7 @@ import quality  # noqa: E402
 
 #: (case, document) -> floors: silhouette IoU front, side, volume IoU, and a ceiling on Chamfer distance, each
 #: just under what benchmarks/quality.py measured (docs/quality.md; raised with the refined search's dip pass,
-#: the hand-placed strokes of quality2, quality3 and sessions 3 to 5, and the outline bound): a smooth human in
+#: the hand-placed strokes of quality2, quality3 and sessions 3 to 6, and the outline bound): a smooth human in
 #: T-pose, a smooth quadruped, a low-poly toy (not closed: voxel volume IoU), and the penguin's refined document
 #: (edge marks and erosion strokes on its feet, background marks on its wings' creases); the whole pipeline
 #: (``refine=True``) on the document with alignment strokes only and on the one with refinement strokes
@@ -29,8 +29,8 @@ FLOORS = {
     ("human_man", "doc_refined.json"): {"front": 0.964, "side": 0.96, "volume": 0.847, "chamfer": 0.0041},
     ("spot", "doc.json"): {"front": 0.963, "side": 0.945, "volume": 0.838, "chamfer": 0.01},
     ("spot", "doc_refined.json"): {"front": 0.945, "side": 0.967, "volume": 0.861, "chamfer": 0.0088},
-    ("platformer", "doc.json"): {"front": 0.965, "side": 0.97, "volume": 0.794, "chamfer": 0.013},
-    ("platformer", "doc_refined.json"): {"front": 0.961, "side": 0.97, "volume": 0.801, "chamfer": 0.0127},
+    ("platformer", "doc.json"): {"front": 0.97, "side": 0.98, "volume": 0.868, "chamfer": 0.0105},
+    ("platformer", "doc_refined.json"): {"front": 0.962, "side": 0.98, "volume": 0.86, "chamfer": 0.0102},
     ("penguin", "doc_refined.json"): {"front": 0.97, "side": 0.97, "volume": 0.908, "chamfer": 0.0062},
 }
 
