@@ -18,7 +18,7 @@ from __future__ import annotations
 import statistics
 import time
 
-from report import machine, write_section  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
+from report import machine, machine_speed_ms, write_section  # noqa: E402  (benchmarks/ is on sys.path when run as a script)
 
 from ortho_widgets.config import Resolution
 from ortho_widgets.data import sample_document
@@ -106,6 +106,7 @@ def main() -> None:
     resolution = Resolution()
     doc = sample_document()
     names = doc.part_names
+    speed_before = machine_speed_ms()
     models = {mode: Model(doc, **options) for mode, options in MODES.items()}
     results = {mode: {name: [] for name in names} for mode in MODES}
     for _ in range(ROUNDS):  # rounds interleave the models, so that a busy spell of the machine hits all alike
@@ -115,6 +116,7 @@ def main() -> None:
     revisits = [f for name in names for f in moves(Model(doc), name, MOVES, drift=0.0)]
     drag = drag_step_ms(Model(doc), "arm_r")
     wire = bytes_per_update(doc, names)
+    speed_after = machine_speed_ms()
 
     lines = [
         "## The model update",
@@ -128,6 +130,11 @@ def main() -> None:
         "`Model.last_update_ms` (from the call to the new meshes, before observers run), *reconstruction* "
         "the `reconstruct()` calls inside it, *model* the rest (checks, history, which parts to re-run, the "
         "merged mesh).",
+        "",
+        f"The machine's speed during the run: a fixed numpy workload of small-array calls that depends on no code "
+        f"of this project (`benchmarks/report.py`, `machine_speed_ms`) took {speed_before:.2f} ms before the moves "
+        f"and {speed_after:.2f} ms after them. On a shared host it varies from run to run, and the update's times "
+        "vary with it; compare runs by it.",
         "",
         "| model | parts re-run | update (ms) | reconstruction (ms) | model (ms) | "
         f"update < {TARGET_MS:.0f} ms | model < {OVERHEAD_TARGET_MS:.0f} ms |",
@@ -190,6 +197,7 @@ def main() -> None:
     ]
     print(f"back and forth between two states (default model): {revisit:.2f} ms")
     print(f"one move inside a hold: {drag:.3f} ms")
+    print(f"machine speed (fixed numpy workload): {speed_before:.2f} ms before, {speed_after:.2f} ms after")
     path = write_section("model_update", "\n".join(lines))
     print(f"wrote {path}")
 

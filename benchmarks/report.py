@@ -47,6 +47,25 @@ def best_ms(function, *, repeat: int = 9) -> float:
     return min(times_ms(function, repeat=repeat, warmup=1))
 
 
+def machine_speed_ms(*, repeat: int = 7) -> float:
+    """Median time (ms) of a fixed numpy workload of small-array calls, like the model update's: how fast the
+    machine is at the time of a run. It depends on no code of this project, so a run on a slow spell of a shared
+    host shows as a larger figure here, whatever the code does."""
+    import numpy as np
+
+    values = np.random.default_rng(0).random((40, 2))
+    rows = np.arange(0, 40, 2)
+
+    def workload():
+        for _ in range(1000):
+            picked = values.take(rows, axis=0)
+            np.add.reduce(picked, axis=0)
+            kept = np.where(values > 0.5, values, 0.0)
+            np.sqrt(kept * kept + 1.0)
+
+    return median_ms(workload, repeat=repeat, warmup=1)
+
+
 def machine() -> str:
     """One line saying what the figures were measured on."""
     python = f"{platform.python_implementation()} {platform.python_version()}"
