@@ -9,6 +9,8 @@ import statistics
 import time
 from pathlib import Path
 
+import numpy as np
+
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
@@ -51,8 +53,6 @@ def machine_speed_ms(*, repeat: int = 7) -> float:
     """Median time (ms) of a fixed numpy workload of small-array calls, like the model update's: how fast the
     machine is at the time of a run. It depends on no code of this project, so a run on a slow spell of a shared
     host shows as a larger figure here, whatever the code does."""
-    import numpy as np
-
     values = np.random.default_rng(0).random((40, 2))
     rows = np.arange(0, 40, 2)
 
