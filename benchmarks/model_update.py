@@ -106,17 +106,19 @@ def main() -> None:
     resolution = Resolution()
     doc = sample_document()
     names = doc.part_names
-    speed_before = machine_speed_ms()
     models = {mode: Model(doc, **options) for mode, options in MODES.items()}
     results = {mode: {name: [] for name in names} for mode in MODES}
+    speeds = []  # the machine's speed, once per round and at the end
     for _ in range(ROUNDS):  # rounds interleave the models, so that a busy spell of the machine hits all alike
+        speeds.append(machine_speed_ms())
         for mode, model in models.items():
             for name in names:
                 results[mode][name] += moves(model, name, MOVES)
     revisits = [f for name in names for f in moves(Model(doc), name, MOVES, drift=0.0)]
     drag = drag_step_ms(Model(doc), "arm_r")
     wire = bytes_per_update(doc, names)
-    speed_after = machine_speed_ms()
+    speeds.append(machine_speed_ms())
+    speed = statistics.median(speeds)
 
     lines = [
         "## The model update",
@@ -132,9 +134,9 @@ def main() -> None:
         "merged mesh).",
         "",
         f"The machine's speed during the run: a fixed numpy workload of small-array calls that depends on no code "
-        f"of this project (`benchmarks/report.py`, `machine_speed_ms`) took {speed_before:.2f} ms before the moves "
-        f"and {speed_after:.2f} ms after them. On a shared host it varies from run to run, and the update's times "
-        "vary with it; compare runs by it.",
+        f"of this project (`benchmarks/report.py`, `machine_speed_ms`), timed at the start of each round and at "
+        f"the end, took {speed:.2f} ms (median; {min(speeds):.2f}-{max(speeds):.2f} ms). On a shared host it "
+        "varies from run to run and from second to second, and the update's times vary with it; compare runs by it.",
         "",
         "| model | parts re-run | update (ms) | reconstruction (ms) | model (ms) | "
         f"update < {TARGET_MS:.0f} ms | model < {OVERHEAD_TARGET_MS:.0f} ms |",
@@ -197,7 +199,7 @@ def main() -> None:
     ]
     print(f"back and forth between two states (default model): {revisit:.2f} ms")
     print(f"one move inside a hold: {drag:.3f} ms")
-    print(f"machine speed (fixed numpy workload): {speed_before:.2f} ms before, {speed_after:.2f} ms after")
+    print(f"machine speed (fixed numpy workload): {speed:.2f} ms median ({min(speeds):.2f}-{max(speeds):.2f})")
     path = write_section("model_update", "\n".join(lines))
     print(f"wrote {path}")
 
