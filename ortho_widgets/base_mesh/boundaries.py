@@ -438,10 +438,11 @@ def view_rays(camera, positions: np.ndarray, measured: np.ndarray):
     return origins.round(_RAY_DECIMALS, out=origins), directions.round(_RAY_DECIMALS, out=directions), scale
 
 
-#: the signs of the two rays of a sample, along +m and -m, as (2, 1) factors of its direction (made once:
-#: the search and ViewBoundaries.points use it on every update)
-_SIDES = np.array([[1.0], [-1.0]])
-_SIDES.flags.writeable = False
+#: the signs of the two rays of a sample, along +m and -m (read-only: shared with the refined search), and
+#: as (2, 1) factors of its direction (made once: the search and ViewBoundaries.points use it on every update)
+SIDE_SIGNS = np.array([1.0, -1.0])
+SIDE_SIGNS.flags.writeable = False
+_SIDES = SIDE_SIGNS[:, None]
 
 
 def search_views(fields: dict, cameras, positions, measured: dict, *, joined=None) -> dict:

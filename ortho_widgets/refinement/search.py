@@ -31,6 +31,7 @@ from scipy import ndimage
 
 from ..base_mesh.boundaries import (
     CODE,
+    SIDE_SIGNS,
     EdgeField,
     ViewBoundaries,
     line_exits,
@@ -55,8 +56,6 @@ _STEP = 0.5
 _PROBES = np.array([0.0, -0.75, 0.75])
 #: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
 _END_ON = 0.9
-#: the signs of the two sides' rays: +m, -m
-_SIDES = np.array([1.0, -1.0])
 
 
 def _rows(values: np.ndarray, index) -> np.ndarray:
@@ -115,7 +114,7 @@ def stray_lines(maps, origins, distance, directions, settings: RefinementSetting
         enclosed = regions.enclosed(region)
         # a line the part's rays meet on both sides of one sample surrounds the skeleton: an outline
         # ((k, s, 2) arrays per coordinate: numpy loops slowly over a trailing axis of length 2)
-        dx, dy = d[..., :1] * _SIDES, d[..., 1:] * _SIDES
+        dx, dy = d[..., :1] * SIDE_SIGNS, d[..., 1:] * SIDE_SIGNS
         found = _ink_labels(regions, (o[..., :1] + along * dx, o[..., 1:] + along * dy), (dx, dy))
         both = (found[..., 0] == found[..., 1]) & (found[..., 0] > 0)
         rows, samples = both.nonzero()
@@ -543,7 +542,7 @@ def _boxes(origins, directions, distance) -> tuple[np.ndarray, np.ndarray]:
     c, s = origins.shape[:2]
     # (c, 2 coordinates, ...): numpy reduces slowly over a middle axis followed by a short one
     origins, directions = origins.transpose(0, 2, 1), directions.transpose(0, 2, 1)
-    along = (_SIDES * distance).transpose(0, 2, 1)  # (c, 2 sides, s)
+    along = (SIDE_SIGNS * distance).transpose(0, 2, 1)  # (c, 2 sides, s)
     extent = np.empty((c, 2, 3, s))  # the hits on either side, then the skeleton (np.concatenate: slower)
     np.add(origins[:, :, None], along[:, None] * directions[:, :, None], out=extent[:, :, :2])
     extent[:, :, 2] = origins
