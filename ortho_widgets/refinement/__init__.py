@@ -6,7 +6,7 @@
   occlusion, addition strokes, per view (:mod:`.search`); it records what each part's search read of the
   others (:mod:`.contacts`), which incremental updates use to re-run exactly the parts that need it;
 * :func:`refine_sections` after the base mesh's semi-axes: Eq. 5 with cubic B-spline sections
-  (:mod:`.fit`, :mod:`.sections`);
+  (:mod:`.fit`, :mod:`.sections`), then the ends of parts seen end-on (:mod:`.end_on`);
 * :func:`bound_rings_to_outlines` while meshing: no ring vertex reaches past the drawing's outline in
   either view (:mod:`.hull`);
 * :func:`refine_meshes` after meshing: erosion strokes deform end caps by Laplacian editing
@@ -25,6 +25,7 @@ import trimesh
 
 from ..base_mesh.boundaries import CODE
 from ..geometry.cameras import VIEW_NAMES
+from .end_on import round_end_on_ends
 from .erosion import cap_samples, erode_caps, redrawn_samples
 from .fit import contour_residuals, fit_radii
 from .hull import bound_rings
@@ -118,8 +119,11 @@ def refine_boundaries(
 def refine_sections(
     skeletons, boundaries, cameras, radii, *, floor: float, settings: RefinementSettings = SETTINGS
 ) -> np.ndarray:
-    """(c, s, 4) semi-axes refined by Eq. 5 from the base mesh's ``radii`` (see :mod:`.fit`)."""
-    return fit_radii(skeletons, boundaries, radii, scale=cameras.front.pixels_per_unit, floor=floor, settings=settings)
+    """(c, s, 4) semi-axes refined by Eq. 5 from the base mesh's ``radii`` (see :mod:`.fit`), the unseen width
+    of parts seen end-on then rounded off toward their ends (:mod:`.end_on`)."""
+    scale = cameras.front.pixels_per_unit
+    fitted = fit_radii(skeletons, boundaries, radii, scale=scale, floor=floor, settings=settings)
+    return np.maximum(round_end_on_ends(fitted, skeletons.tangents, cameras), floor)
 
 
 def bound_rings_to_outlines(doc, cameras, fields, skeletons, boundaries, offsets) -> np.ndarray:

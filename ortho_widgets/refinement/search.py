@@ -42,6 +42,7 @@ from ..base_mesh.boundaries import (
 from ..geometry.vectors import stack_last
 from .additions import apply_additions
 from .contacts import DEPTH_DECIMALS, ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
+from .end_on import END_ON
 from .marks import part_edges
 from .occlusion import Silhouettes, covered, hidden_hits, medians, part_silhouette, polyline_distance, twins
 from .regions import INK, OUTSIDE, RegionMap, region_map
@@ -54,8 +55,6 @@ _PAST_INK = 3.0
 _STEP = 0.5
 #: (px) ink labels are read at a hit, and this far before and after it (a line centre between two pixels)
 _PROBES = np.array([0.0, -0.75, 0.75])
-#: a part whose tangent's median |cos| with the viewing axis exceeds this is seen end-on
-_END_ON = 0.9
 
 
 def _rows(values: np.ndarray, index) -> np.ndarray:
@@ -363,7 +362,7 @@ def refine_view(
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
     facing = np.abs(tangents @ camera.toward)  # (c, s) how much each tangent points at the camera
-    end_on = medians(facing) > _END_ON
+    end_on = medians(facing) > END_ON
     if end_on.any():  # (mostly none: three steps saved)
         depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
