@@ -27,8 +27,8 @@ import quality  # noqa: E402
 FLOORS = {
     ("human_man", "doc.json"): {"front": 0.96, "side": 0.953, "volume": 0.83, "chamfer": 0.0042},
     ("human_man", "doc_refined.json"): {"front": 0.964, "side": 0.96, "volume": 0.847, "chamfer": 0.0041},
-    ("spot", "doc.json"): {"front": 0.963, "side": 0.945, "volume": 0.838, "chamfer": 0.01},
-    ("spot", "doc_refined.json"): {"front": 0.945, "side": 0.967, "volume": 0.861, "chamfer": 0.0088},
+    ("spot", "doc.json"): {"front": 0.963, "side": 0.945, "volume": 0.84, "chamfer": 0.01},
+    ("spot", "doc_refined.json"): {"front": 0.945, "side": 0.967, "volume": 0.872, "chamfer": 0.0082},
     ("platformer", "doc.json"): {"front": 0.97, "side": 0.98, "volume": 0.868, "chamfer": 0.0105},
     ("platformer", "doc_refined.json"): {"front": 0.962, "side": 0.98, "volume": 0.86, "chamfer": 0.0102},
     ("penguin", "doc_refined.json"): {"front": 0.97, "side": 0.97, "volume": 0.908, "chamfer": 0.0062},

@@ -55,9 +55,9 @@ def test_only_the_ends_below_the_median_height_are_scaled():
     radii[0, :, :2] = 1.0  # the end-on front view's widths: the widest section everywhere
     radii[0, :, 2:] = 0.5 * height[:, None]
     tangents = np.tile([0.0, 0.0, 1.0], (1, s, 1))  # along Z: end-on in the front view
-    rounded = round_end_on_ends(radii, tangents, PAIR)
+    rounded = round_end_on_ends(radii, tangents, PAIR, floor=0.3)
     # median 0.8: the ends scale by height / 0.8; between the first and last sample reaching it (the dip
     # at 0.8 included) the width is kept
-    np.testing.assert_allclose(rounded[0, :, 0], [0.25, 0.75, 1, 1, 1, 1, 1, 0.875, 0.375])
+    np.testing.assert_allclose(rounded[0, :, 0], [0.3, 0.75, 1, 1, 1, 1, 1, 0.875, 0.375])  # (0.25: floored)
     np.testing.assert_array_equal(rounded[..., 2:], radii[..., 2:])
-    assert round_end_on_ends(radii, np.tile([0.0, 1.0, 0.0], (1, s, 1)), PAIR) is radii  # upright: unchanged
+    assert round_end_on_ends(radii, np.tile([0.0, 1.0, 0.0], (1, s, 1)), PAIR, floor=0.3) is radii  # upright: unchanged

@@ -123,7 +123,7 @@ def refine_sections(
     of parts seen end-on then rounded off toward their ends (:mod:`.end_on`)."""
     scale = cameras.front.pixels_per_unit
     fitted = fit_radii(skeletons, boundaries, radii, scale=scale, floor=floor, settings=settings)
-    return np.maximum(round_end_on_ends(fitted, skeletons.tangents, cameras), floor)
+    return round_end_on_ends(fitted, skeletons.tangents, cameras, floor=floor)
 
 
 def bound_rings_to_outlines(doc, cameras, fields, skeletons, boundaries, offsets) -> np.ndarray:

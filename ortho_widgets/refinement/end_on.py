@@ -22,13 +22,13 @@ from .occlusion import medians
 END_ON = 0.9
 
 
-def round_end_on_ends(radii: np.ndarray, tangents: np.ndarray, cameras) -> np.ndarray:
+def round_end_on_ends(radii: np.ndarray, tangents: np.ndarray, cameras, *, floor: float) -> np.ndarray:
     """(c, s, 4) semi-axes a+, a-, b+, b- with the unseen width of each end-on part rounded off at its ends.
 
     ``radii`` (c, s, 4): a along e1 (measured by the front view), b along e2 (by the side view);
-    ``tangents`` (c, s, 3) unit skeleton tangents. A part seen end-on in the front view has its a scaled by
-    its b's profile, one seen end-on from the side its b by its a's (see the module). Returns ``radii``
-    itself when no part is seen end-on.
+    ``tangents`` (c, s, 3) unit skeleton tangents; ``floor``: the smallest semi-axis. A part seen end-on in
+    the front view has its a scaled by its b's profile, one seen end-on from the side its b by its a's (see
+    the module). Returns ``radii`` itself when no part is seen end-on.
     """
     if not len(radii):
         return radii
@@ -44,5 +44,5 @@ def round_end_on_ends(radii: np.ndarray, tangents: np.ndarray, cameras) -> np.nd
             factor[reached[0] : reached[-1] + 1] = 1.0  # (the median is reached at some sample)
             if rounded is radii:
                 rounded = radii.copy()
-            rounded[part, :, measured[view]] *= factor[:, None]
+            rounded[part, :, measured[view]] = np.maximum(rounded[part, :, measured[view]] * factor[:, None], floor)
     return rounded
