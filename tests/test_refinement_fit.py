@@ -104,3 +104,23 @@ def test_gauss_newton_sweeps_settle_on_a_strongly_coupled_part(monkeypatch):
     }
     change_px = np.abs(fitted[3][beak] - fitted[8][beak]).max() * options["scale"]
     assert change_px < 0.1
+
+
+def test_banded_spline_fit_equals_the_dense_normal_equations():
+    basis = spline_basis(40)
+    n = basis.size
+    penalty = np.zeros((n, n))  # the band storage (upper, LAPACK's) back to the symmetric matrix
+    for offset in range(4):
+        diagonal = basis.penalty[3 - offset, offset:]
+        penalty += np.diag(diagonal, offset) + (np.diag(diagonal, -offset) if offset else 0.0)
+    rng = np.random.default_rng(5)
+    values, weights = rng.normal(size=(6, 40)), rng.uniform(0.0, 2.0, size=(6, 40))
+    weights[:, 10:20] = 0.0
+    weighted = basis.design.T[None] * weights[:, None, :]
+    dense = np.linalg.solve(weighted @ basis.design + 2.0 * penalty, (weighted @ values[:, :, None]))[..., 0]
+    np.testing.assert_allclose(basis.fit(values, weights, 2.0), dense, rtol=1e-9, atol=1e-9)
+    # the penalty is the integrated squared second derivative: zero on a line (its coefficients, the Greville
+    # abscissae, are the knots' running means), positive on a bend
+    line = np.convolve(basis.knots[1:-1], np.ones(3) / 3.0, mode="valid")
+    bend = line**2
+    assert abs(line @ penalty @ line) < 1e-9 < bend @ penalty @ bend

@@ -20,6 +20,7 @@ from functools import lru_cache
 
 import numpy as np
 from scipy.interpolate import BSpline
+from scipy.linalg.lapack import dpbsv as _solve_banded
 
 DEGREE = 3
 
@@ -33,13 +34,18 @@ class SplineBasis:
     t : (s,) float, the sample parameters (``np.linspace(0, 1, s)``)
     knots : (n + 4,) float, clamped uniform knots
     design : (s, n) float, basis function j at sample i
-    penalty : (n, n) float, the roughness penalty: ``c @ penalty @ c`` is the spline's squared second
-        derivative integrated over [0, 1], in units of the knot spacing (see :func:`spline_basis`)
+    products : (s, (DEGREE + 1) n) float, per sample the products of the basis functions that overlap there,
+        laid out as the upper band of an (n, n) matrix in LAPACK's storage (a cubic's normal matrix has
+        DEGREE diagonals above the main one): ``weights @ products`` is the band of ``design.T diag(w) design``
+    penalty : (DEGREE + 1, n) float, the roughness penalty in that storage: ``c @ P @ c`` for its (n, n) matrix P
+        is the spline's squared second derivative integrated over [0, 1], in units of the knot spacing (see
+        :func:`spline_basis`)
     """
 
     t: np.ndarray
     knots: np.ndarray
     design: np.ndarray
+    products: np.ndarray
     penalty: np.ndarray
 
     @property
@@ -50,7 +56,7 @@ class SplineBasis:
     def fit(self, values, weights, smoothing: float) -> np.ndarray:
         """Penalised least-squares coefficients of b profiles at once.
 
-        Minimises ``sum_i w_i (B c - v)_i^2 + smoothing * c @ penalty @ c`` for each profile.
+        Minimises ``sum_i w_i (B c - v)_i^2 + smoothing * c @ P @ c`` for each profile (P: :attr:`penalty`).
 
         Parameters
         ----------
@@ -64,10 +70,19 @@ class SplineBasis:
         """
         values = np.asarray(values, dtype=np.float64)
         weights = np.asarray(weights, dtype=np.float64)
-        values = np.where(weights > 0, values, 0.0)
-        weighted = self.design.T[None, :, :] * weights[:, None, :]  # (b, n, s)
-        normal = weighted @ self.design + smoothing * self.penalty
-        return np.linalg.solve(normal, weighted @ values[:, :, None])[..., 0]
+        n = self.size
+        # the normal equations are banded and positive definite (the penalty vanishes only on lines, which
+        # two weighted samples fix): a banded Cholesky solve per profile, the bands of all the profiles made in
+        # one product (several times faster than dense solves of (b, n, n))
+        bands = (weights @ self.products).reshape(len(weights), DEGREE + 1, n)
+        bands += smoothing * self.penalty
+        right = (np.where(weights > 0, values, 0.0) * weights) @ self.design  # (b, n)
+        coefficients = np.empty((len(weights), n))
+        for profile, (band, side) in enumerate(zip(bands, right, strict=True)):
+            _, coefficients[profile], info = _solve_banded(band, side, overwrite_ab=True, overwrite_b=True)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"spline fit: the normal equations are singular (LAPACK info {info})")
+        return coefficients
 
     def evaluate(self, coefficients) -> np.ndarray:
         """(b, n) coefficients -> (b, s) values at the samples."""
@@ -97,6 +112,13 @@ def spline_basis(samples: int) -> SplineBasis:
     points = (inner[:-1, None] + gauss[None, :]).ravel()
     curvature = BSpline(knots, np.eye(n), DEGREE).derivative(2)(points)  # (q, n)
     penalty = h**3 * (0.5 * h) * curvature.T @ curvature
-    for array in (t, knots, design, penalty):
+    # upper band storage: entry (i, j), i <= j, at row DEGREE + i - j of column j
+    products = np.zeros((samples, DEGREE + 1, n))
+    band = np.zeros((DEGREE + 1, n))
+    for offset in range(DEGREE + 1):
+        products[:, DEGREE - offset, offset:] = design[:, : n - offset] * design[:, offset:]
+        band[DEGREE - offset, offset:] = np.diagonal(penalty, offset)
+    products = products.reshape(samples, -1)
+    for array in (t, knots, design, products, band):
         array.setflags(write=False)
-    return SplineBasis(t, knots, design, penalty)
+    return SplineBasis(t, knots, design, products, band)
