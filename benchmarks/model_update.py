@@ -109,11 +109,17 @@ def main() -> None:
     models = {mode: Model(doc, **options) for mode, options in MODES.items()}
     results = {mode: {name: [] for name in names} for mode in MODES}
     speeds = []  # the machine's speed, once per round and at the end
+    default = next(iter(MODES))
+    rounds = []  # the default model's update, median of each round's moves
     for _ in range(ROUNDS):  # rounds interleave the models, so that a busy spell of the machine hits all alike
         speeds.append(machine_speed_ms())
         for mode, model in models.items():
             for name in names:
-                results[mode][name] += moves(model, name, MOVES)
+                figures = moves(model, name, MOVES)
+                results[mode][name] += figures
+                if mode == default:
+                    rounds.append(figures)
+        rounds[-len(names) :] = [median([f for part in rounds[-len(names) :] for f in part], "update")]
     revisits = [f for name in names for f in moves(Model(doc), name, MOVES, drift=0.0)]
     drag = drag_step_ms(Model(doc), "arm_r")
     wire = bytes_per_update(doc, names)
@@ -136,7 +142,10 @@ def main() -> None:
         f"The machine's speed during the run: a fixed numpy workload of small-array calls that depends on no code "
         f"of this project (`benchmarks/report.py`, `machine_speed_ms`), timed at the start of each round and at "
         f"the end, took {speed:.2f} ms (median; {min(speeds):.2f}-{max(speeds):.2f} ms). On a shared host it "
-        "varies from run to run and from second to second, and the update's times vary with it; compare runs by it.",
+        "varies from run to run and from second to second, and the update's times vary with it; compare runs by it. "
+        f"The default model's update, median of each round's {len(names) * MOVES} moves in turn: "
+        + ", ".join(f"{value:.2f}" for value in rounds)
+        + " ms.",
         "",
         "| model | parts re-run | update (ms) | reconstruction (ms) | model (ms) | "
         f"update < {TARGET_MS:.0f} ms | model < {OVERHEAD_TARGET_MS:.0f} ms |",
@@ -200,6 +209,7 @@ def main() -> None:
     print(f"back and forth between two states (default model): {revisit:.2f} ms")
     print(f"one move inside a hold: {drag:.3f} ms")
     print(f"machine speed (fixed numpy workload): {speed:.2f} ms median ({min(speeds):.2f}-{max(speeds):.2f})")
+    print("default model, median per round: " + ", ".join(f"{value:.2f}" for value in rounds) + " ms")
     path = write_section("model_update", "\n".join(lines))
     print(f"wrote {path}")
 
