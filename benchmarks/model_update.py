@@ -115,11 +115,9 @@ def main() -> None:
         speeds.append(machine_speed_ms())
         for mode, model in models.items():
             for name in names:
-                figures = moves(model, name, MOVES)
-                results[mode][name] += figures
-                if mode == default:
-                    rounds.append(figures)
-        rounds[-len(names) :] = [median([f for part in rounds[-len(names) :] for f in part], "update")]
+                results[mode][name] += moves(model, name, MOVES)
+        # each part's last MOVES figures are this round's
+        rounds.append(median([f for figures in results[default].values() for f in figures[-MOVES:]], "update"))
     revisits = [f for name in names for f in moves(Model(doc), name, MOVES, drift=0.0)]
     drag = drag_step_ms(Model(doc), "arm_r")
     wire = bytes_per_update(doc, names)
