@@ -76,10 +76,10 @@ class SplineBasis:
         # one product (several times faster than dense solves of (b, n, n))
         bands = (weights @ self.products).reshape(len(weights), DEGREE + 1, n)
         bands += smoothing * self.penalty
-        right = (np.where(weights > 0, values, 0.0) * weights) @ self.design  # (b, n)
+        right_sides = (np.where(weights > 0, values, 0.0) * weights) @ self.design  # (b, n)
         coefficients = np.empty((len(weights), n))
-        for profile, (band, side) in enumerate(zip(bands, right, strict=True)):
-            _, coefficients[profile], info = _solve_banded(band, side, overwrite_ab=True, overwrite_b=True)
+        for profile, (band, right_side) in enumerate(zip(bands, right_sides, strict=True)):
+            _, coefficients[profile], info = _solve_banded(band, right_side, overwrite_ab=True, overwrite_b=True)
             if info != 0:
                 raise np.linalg.LinAlgError(f"spline fit: the normal equations are singular (LAPACK info {info})")
         return coefficients
