@@ -22,6 +22,11 @@ from .occlusion import medians
 END_ON = 0.9
 
 
+def end_on_parts(facing: np.ndarray) -> np.ndarray:
+    """(c,) bool: which parts a view sees end-on, from (c, s) ``facing``, each sample's |tangent . viewing axis|."""
+    return medians(facing) > END_ON
+
+
 def round_end_on_ends(radii: np.ndarray, tangents: np.ndarray, cameras, *, floor: float) -> np.ndarray:
     """(c, s, 4) semi-axes a+, a-, b+, b- with the unseen width of each end-on part rounded off at its ends.
 
@@ -36,7 +41,7 @@ def round_end_on_ends(radii: np.ndarray, tangents: np.ndarray, cameras, *, floor
     measured = dict(zip(VIEW_NAMES, (slice(0, 2), slice(2, 4)), strict=True))
     rounded = radii
     for view, other in zip(VIEW_NAMES, VIEW_NAMES[::-1], strict=True):
-        end_on = medians(np.abs(tangents @ cameras[view].toward)) > END_ON
+        end_on = end_on_parts(np.abs(tangents @ cameras[view].toward))
         for part in end_on.nonzero()[0]:
             height = radii[part, :, measured[other]].sum(axis=1)  # (s,) the other view's full extent
             factor = np.minimum(height / medians(height[None])[0], 1.0)

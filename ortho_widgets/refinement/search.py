@@ -42,9 +42,9 @@ from ..base_mesh.boundaries import (
 from ..geometry.vectors import stack_last
 from .additions import apply_additions
 from .contacts import DEPTH_DECIMALS, ROUND_OFF_PX, Contacts, occluder_matrix, turn_order
-from .end_on import END_ON
+from .end_on import end_on_parts
 from .marks import part_edges
-from .occlusion import Silhouettes, covered, hidden_hits, medians, part_silhouette, polyline_distance, twins
+from .occlusion import Silhouettes, covered, hidden_hits, part_silhouette, polyline_distance, twins
 from .regions import INK, OUTSIDE, RegionMap, region_map
 from .settings import RefinementSettings
 
@@ -362,7 +362,7 @@ def refine_view(
     # a part seen end-on shows the outline of whichever of its sections is widest: its depth is taken
     # as that of its nearest section, so that what lies beside it does not hide it
     facing = np.abs(tangents @ camera.toward)  # (c, s) how much each tangent points at the camera
-    end_on = medians(facing) > END_ON
+    end_on = end_on_parts(facing)
     if end_on.any():  # (mostly none: three steps saved)
         depth[end_on] = depth[end_on].max(axis=1, keepdims=True)
     margin = settings.depth_margin_px / camera.pixels_per_unit
