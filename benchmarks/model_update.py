@@ -28,7 +28,7 @@ TARGET_MS = 5.0
 #: the model's own share of an update (checks, history, which parts to re-run, the merged mesh)
 OVERHEAD_TARGET_MS = 1.0
 MOVES = 31
-#: each model's moves are made in this many rounds; the target is checked on the fastest round's median
+#: each model's moves are made in this many rounds (pooled, and the fastest round's median beside)
 ROUNDS = 7
 #: (px) each move goes this much past the last: every state is new, so no cache of an earlier state answers
 DRIFT_PX = 1e-3
