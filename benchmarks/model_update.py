@@ -40,19 +40,30 @@ MODES = {
 }
 
 
-def moves(model: Model, name: str, count: int, *, drift: float = DRIFT_PX) -> list[dict]:
+def moved_index(doc, name: str) -> int:
+    """The key point the benchmark moves: the second of the part's front stroke (its middle on a 3-point one)."""
+    return min(1, len(doc.part(name).alignment["front"]) - 1)
+
+
+def moves(model: Model, name: str, count: int, *, drift: float = DRIFT_PX, anchor=None, first: int = 0) -> list[dict]:
     """Move key point 1 of part ``name`` one pixel back and forth ``count`` times, each move ``drift``
-    pixels past the last position seen there (0: back and forth between two states); per-move figures."""
-    index = min(1, len(model.document.part(name).alignment["front"]) - 1)
-    x, y = model.document.part(name).alignment["front"][index]
+    pixels past the last position seen there (0: back and forth between two states); per-move figures.
+
+    The moves alternate between ``anchor`` (the key point's (x, y); by default where it is now) and one pixel to
+    its right, plus ``drift`` times the move's number counted from ``first``: rounds that pass the same anchor
+    and go on counting visit new states of one configuration (starting from where the last round left the
+    point would carry it a pixel further each round).
+    """
+    index = moved_index(model.document, name)
+    x, y = model.document.part(name).alignment["front"][index] if anchor is None else anchor
     figures = []
-    for step in range(count + WARMUP):
+    for step in range(first, first + count + WARMUP):
         start = time.perf_counter()
         target = (x + (1.0 if step % 2 == 0 else 0.0) + drift * step, y)
         if not model.move_point(name, "front", index, target):
             raise RuntimeError(f"moving a key point of {name!r} was rejected: {model.error}")
         wall = (time.perf_counter() - start) * 1e3
-        if step >= WARMUP:
+        if step >= first + WARMUP:
             figures.append(
                 {
                     "wall": wall,
@@ -67,12 +78,13 @@ def moves(model: Model, name: str, count: int, *, drift: float = DRIFT_PX) -> li
 
 def drag_step_ms(model: Model, name: str, count: int = 50) -> float:
     """Median cost of one move inside ``Model.hold()`` (a drag: checked and shown, meshes deferred)."""
-    x, y = model.document.part(name).alignment["front"][1]
+    index = moved_index(model.document, name)
+    x, y = model.document.part(name).alignment["front"][index]
     times = []
     with model.hold():
         for step in range(count):
             start = time.perf_counter()
-            model.move_point(name, "front", 1, (x + (step % 3), y))
+            model.move_point(name, "front", index, (x + (step % 3), y))
             times.append((time.perf_counter() - start) * 1e3)
     return statistics.median(times)
 
@@ -90,9 +102,10 @@ def bytes_per_update(doc, names) -> dict:
         model = Model(doc)
         Preview3D(model)
         for name in names:
-            x, y = model.document.part(name).alignment["front"][1]
+            index = moved_index(model.document, name)
+            x, y = model.document.part(name).alignment["front"][index]
             recorder.clear()
-            model.move_point(name, "front", 1, (x + 1.0, y))
+            model.move_point(name, "front", index, (x + 1.0, y))
             mesh = model.parts[name]
             ratios[name] = recorder.wire_bytes() / (mesh.vertices.size * 4 + mesh.faces.size * 4)
     return ratios
@@ -111,11 +124,13 @@ def main() -> None:
     speeds = []  # the machine's speed, once per round and at the end
     default = next(iter(MODES))
     rounds = {mode: [] for mode in MODES}  # each model's update, median of each round's moves
-    for _ in range(ROUNDS):  # rounds interleave the models, so that a busy spell of the machine hits all alike
+    anchors = {name: tuple(doc.part(name).alignment["front"][moved_index(doc, name)]) for name in names}
+    for round_index in range(ROUNDS):  # rounds interleave the models, so that a busy spell hits all alike
         speeds.append(machine_speed_ms())
         for mode, model in models.items():
             for name in names:
-                results[mode][name] += moves(model, name, MOVES)
+                first = round_index * (MOVES + WARMUP)
+                results[mode][name] += moves(model, name, MOVES, anchor=anchors[name], first=first)
             # each part's last MOVES figures are this round's
             rounds[mode].append(median([f for figures in results[mode].values() for f in figures[-MOVES:]], "update"))
     revisits = [f for name in names for f in moves(Model(doc), name, MOVES, drift=0.0)]
