@@ -46,8 +46,8 @@ def moved_index(doc, name: str) -> int:
 
 
 def moves(model: Model, name: str, count: int, *, drift: float = DRIFT_PX, anchor=None, first: int = 0) -> list[dict]:
-    """Move key point 1 of part ``name`` one pixel back and forth ``count`` times, each move ``drift``
-    pixels past the last position seen there (0: back and forth between two states); per-move figures.
+    """Move part ``name``'s key point (:func:`moved_index`) one pixel back and forth ``count`` times, each move
+    ``drift`` pixels past the last position seen there (0: back and forth between two states); per-move figures.
 
     The moves alternate between ``anchor`` (the key point's (x, y); by default where it is now) and one pixel to
     its right, plus ``drift`` times the move's number counted from ``first``: rounds that pass the same anchor
