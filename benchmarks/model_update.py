@@ -146,7 +146,7 @@ def main() -> None:
         f"560 x 560 drawings) at the default resolution ({resolution.samples} sections x {resolution.ring} "
         f"vertices per part). Each part in turn has its middle key point moved by one pixel, {MOVES} times "
         f"(`Model.move_point`, epipolar lock on), back and forth about its place in the sample and {DRIFT_PX:g} px "
-        f"further each time, counted on across rounds, so that every move reaches a state the model has not seen; "
+        "further each time, counted on across rounds, so that every move reaches a state the model has not seen; "
         f"{ROUNDS} rounds, the models taking turns. *update* is "
         "`Model.last_update_ms` (from the call to the new meshes, before observers run), *reconstruction* "
         "the `reconstruct()` calls inside it, *model* the rest (checks, history, which parts to re-run, the "
