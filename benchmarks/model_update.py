@@ -127,9 +127,9 @@ def main() -> None:
     anchors = {name: tuple(doc.part(name).alignment["front"][moved_index(doc, name)]) for name in names}
     for round_index in range(ROUNDS):  # rounds interleave the models, so that a busy spell hits all alike
         speeds.append(machine_speed_ms())
+        first = round_index * (MOVES + WARMUP)  # the drift counts on from the last round's moves
         for mode, model in models.items():
             for name in names:
-                first = round_index * (MOVES + WARMUP)
                 results[mode][name] += moves(model, name, MOVES, anchor=anchors[name], first=first)
             # each part's last MOVES figures are this round's
             rounds[mode].append(median([f for figures in results[mode].values() for f in figures[-MOVES:]], "update"))
