@@ -4,7 +4,8 @@ For every case in ``benchmarks/cases/`` (made by ``make_cases.py``, strokes plac
 ``doc.json`` (alignment strokes only) as the base mesh alone (``refine=False``) and with the whole pipeline
 (``refine=True``: regions and occlusion need no stroke), and ``doc_refined.json`` (with refinement strokes),
 compare each with ``truth.ply`` and write ``docs/quality.md`` with one picture per case under
-``docs/images/quality/``. Then time the reconstruction against the number of parts and the resolution and write
+``docs/images/quality/`` and, for the two settings held to the targets, where each case's volume IoU falls short
+(:class:`Losses`). Then time the reconstruction against the number of parts and the resolution and write
 the plot and a linear fit into ``docs/benchmarks.md`` (section "scaling"). Run from the repository root:
 
     python benchmarks/quality.py [--only NAME ...] [--no-scaling]
