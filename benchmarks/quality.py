@@ -5,7 +5,7 @@ For every case in ``benchmarks/cases/`` (made by ``make_cases.py``, strokes plac
 (``refine=True``: regions and occlusion need no stroke), and ``doc_refined.json`` (with refinement strokes),
 compare each with ``truth.ply`` and write ``docs/quality.md`` with one picture per case under
 ``docs/images/quality/`` and, for the two settings held to the targets, where each case's volume IoU falls short
-(:class:`Losses`). Then time the reconstruction against the number of parts and the resolution and write
+(``metrics.volume_losses``). Then time the reconstruction against the number of parts and the resolution and write
 the plot and a linear fit into ``docs/benchmarks.md`` (section "scaling"). Run from the repository root:
 
     python benchmarks/quality.py [--only NAME ...] [--no-scaling]
@@ -30,7 +30,7 @@ from ortho_widgets import reconstruct  # noqa: E402
 from ortho_widgets.document import Document, Part  # noqa: E402
 from ortho_widgets.geometry.cameras import VIEW_NAMES  # noqa: E402
 from ortho_widgets.geometry.raster import mesh_silhouette, outline  # noqa: E402
-from ortho_widgets.metrics import chamfer_distance, inside_grid, silhouette_iou, volume_iou  # noqa: E402
+from ortho_widgets.metrics import VolumeLosses, chamfer_distance, silhouette_iou, volume_iou, volume_losses  # noqa: E402
 from ortho_widgets.synth.render import PALETTE, shaded_view  # noqa: E402
 
 CASES = Path(__file__).resolve().parent / "cases"
@@ -38,7 +38,7 @@ IMAGES = DOCS / "images" / "quality"
 #: the issue's targets: mean silhouette IoU per view and mean volume IoU
 TARGETS = {"silhouette": 0.95, "volume": 0.85}
 #: voxels along the longest side when a shape is not a closed volume (exact booleans otherwise), and of the
-#: grid on which the volume IoU's shortfall is attributed (:class:`Losses`)
+#: grid on which the volume IoU's shortfall is attributed (``metrics.volume_losses``)
 VOXELS = 256
 #: the settings every case is scored in: (label, document file, refine); the targets are for the last two
 SETTINGS = (
@@ -53,35 +53,6 @@ CREDIT_KEYS = ("CC BY",)
 
 
 @dataclass
-class Losses:
-    """Where a reconstruction's volume IoU falls short of 1, on a grid: fractions of the union of the
-    reconstruction and the truth, which add up to 1 - ``iou``.
-
-    A cell is in a shape's *visual hull* when its centre projects inside that shape's silhouette in both views.
-
-    Attributes
-    ----------
-    iou : the volume IoU on the grid
-    extra_inside : cells the reconstruction fills and the truth does not, inside the truth's visual hull (a
-        section's shape or a hidden extent: what the two silhouettes cannot tell)
-    extra_outside : the same outside the truth's visual hull (a silhouette too wide)
-    missed_sections : truth cells the reconstruction misses inside one part's own visual hull (the sections'
-        shape, the ends)
-    missed_junctions : truth cells missed inside the reconstruction's visual hull but no single part's (between
-        parts)
-    missed_outside : truth cells missed outside the reconstruction's visual hull (a silhouette too narrow, a
-        part left out)
-    """
-
-    iou: float
-    extra_inside: float
-    extra_outside: float
-    missed_sections: float
-    missed_junctions: float
-    missed_outside: float
-
-
-@dataclass
 class Score:
     """The figures of one reconstruction of one case.
 
@@ -93,7 +64,7 @@ class Score:
     volume : volume IoU with the truth
     chamfer : symmetric Chamfer distance / the truth's bounding-box diagonal
     time_ms : median reconstruction time (edges cached, as in the widgets after the first run)
-    losses : where the volume IoU falls short (:class:`Losses`), for the settings held to the targets
+    losses : where the volume IoU falls short (``metrics.VolumeLosses``), for the settings held to the targets
     """
 
     parts: int
@@ -102,7 +73,7 @@ class Score:
     volume: float
     chamfer: float
     time_ms: float
-    losses: Losses | None = None
+    losses: VolumeLosses | None = None
 
 
 def case_names() -> list[str]:
@@ -149,53 +120,6 @@ def score(doc: Document, truth: trimesh.Trimesh, *, refine: bool, repeat: int = 
     chamfer = chamfer_distance(surface_union(meshes), truth)
     figures = Score(len(doc.parts), count_strokes(doc), silhouette, volume, chamfer, time_ms)
     return figures, result, targets
-
-
-def in_hull(points: np.ndarray, doc: Document, silhouettes: dict) -> np.ndarray:
-    """(n,) bool: which of (n, 3) world ``points`` project inside ``silhouettes`` ({view: (H, W) bool}) in both
-    views (off the image counts as outside)."""
-    inside = np.ones(len(points), bool)
-    for view in VIEW_NAMES:
-        mask = silhouettes[view]
-        x, y = np.floor(doc.cameras[view].project(points)).astype(np.intp).T
-        on = (x >= 0) & (x < mask.shape[1]) & (y >= 0) & (y < mask.shape[0])
-        inside &= on
-        inside[on] &= mask[y[on], x[on]]
-    return inside
-
-
-def volume_losses(doc: Document, meshes: list, truth: trimesh.Trimesh, targets: dict) -> Losses:
-    """:class:`Losses` of the reconstruction's ``meshes`` against ``truth``, whose silhouettes are ``targets``."""
-    bounds = np.vstack([m.bounds for m in meshes] + [truth.bounds])
-    low, high = bounds.min(axis=0), bounds.max(axis=0)
-    pitch = float(np.max(high - low)) / VOXELS
-    counts = np.maximum(np.ceil((high - low) / pitch).astype(np.int64), 1)
-    origin = (low + high) / 2.0 - counts * pitch / 2.0
-    true_cells = inside_grid(truth, origin, pitch, counts)
-    made = inside_grid(meshes, origin, pitch, counts)
-    union = max(np.count_nonzero(true_cells | made), 1)
-
-    def centres(cells: np.ndarray) -> np.ndarray:
-        return origin + (np.argwhere(cells) + 0.5) * pitch
-
-    def silhouettes(mesh) -> dict:
-        return {v: mesh_silhouette(mesh, doc.cameras[v], doc.views[v].pixels.shape[:2]) for v in VIEW_NAMES}
-
-    extra = centres(made & ~true_cells)
-    extra_inside = np.count_nonzero(in_hull(extra, doc, targets))
-    missed = centres(true_cells & ~made)
-    in_union = in_hull(missed, doc, silhouettes(trimesh.util.concatenate(meshes)))
-    in_part = np.zeros(len(missed), bool)
-    for mesh in meshes:
-        in_part |= in_hull(missed, doc, silhouettes(mesh))
-    return Losses(
-        iou=float(np.count_nonzero(true_cells & made) / union),
-        extra_inside=float(extra_inside / union),
-        extra_outside=float((len(extra) - extra_inside) / union),
-        missed_sections=float(np.count_nonzero(in_part) / union),
-        missed_junctions=float(np.count_nonzero(in_union & ~in_part) / union),
-        missed_outside=float(np.count_nonzero(~in_union) / union),
-    )
 
 
 def overlay(drawing: np.ndarray, target: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -259,7 +183,10 @@ def run_cases(names: list[str], *, pictures: bool = True) -> dict:
             doc = Document.load(path)
             figures, result, targets = score(doc, truth, refine=refine)
             if label in TARGETED:
-                figures.losses = volume_losses(doc, list(result.parts.values()), truth, targets)
+                shapes = {view: doc.views[view].pixels.shape[:2] for view in VIEW_NAMES}
+                figures.losses = volume_losses(
+                    list(result.parts.values()), truth, doc.cameras, shapes, resolution=VOXELS
+                )
             per_case[label], results[label] = figures, result
             print(f"{name:12s} {label:24s} {format_row(figures)}")
         if pictures and results:
@@ -359,7 +286,7 @@ def quality_markdown(scores: dict) -> str:
 
 
 def losses_table(scores: dict, label: str) -> list[str]:
-    """Markdown lines: where each case's volume IoU falls short in one setting (:class:`Losses`), and the means."""
+    """Markdown lines: where each case's volume IoU falls short in one setting (``VolumeLosses``), and the means."""
     rows = {name: per_case[label].losses for name, per_case in scores.items() if label in per_case}
     rows = {name: losses for name, losses in rows.items() if losses is not None}
     if not rows:

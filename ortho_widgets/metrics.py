@@ -1,4 +1,5 @@
-"""Compare a reconstruction with ground truth: silhouette IoU, volume IoU and Chamfer distance.
+"""Compare a reconstruction with ground truth: silhouette IoU, volume IoU (and where it falls short), Chamfer
+distance.
 
 A reconstruction is one mesh per part (``spec/document-v1.md``), and parts overlap where they join, so every
 metric takes a mesh or a sequence of meshes and measures their union.
@@ -7,6 +8,7 @@ metric takes a mesh or a sequence of meshes and measures their union.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import trimesh
@@ -14,7 +16,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 from scipy.spatial import cKDTree
 
-from .geometry.cameras import Camera
+from .geometry.cameras import VIEW_NAMES, Camera
 from .geometry.raster import iou, silhouette_mask, triangle_fragments
 
 #: cells along the longest side of the common bounding box when ``volume_iou`` voxelises without a pitch
@@ -107,6 +109,18 @@ def volume_iou(
             raise ValueError(
                 f"method='boolean' needs closed volumes, but a component of {which} is not one; use method='voxel'"
             )
+    inside_a, inside_b = _common_grid(a, b, pitch=pitch, resolution=resolution)[1:]
+    union = np.count_nonzero(inside_a | inside_b)
+    return 1.0 if union == 0 else np.count_nonzero(inside_a & inside_b) / union
+
+
+def _common_grid(a: list, b: list, *, pitch: float | None, resolution: int):
+    """A grid over the common bounding box of two lists of meshes and which cells each fills.
+
+    Returns ``(centre_of, inside_a, inside_b)``: a function from an (nx, ny, nz) bool selection of cells to their
+    (n, 3) centres, and the two (nx, ny, nz) bool :func:`inside_grid` answers. ``pitch`` and ``resolution`` as in
+    :func:`volume_iou`.
+    """
     bounds = np.vstack((_bounds(a), _bounds(b)))
     low, high = bounds.min(axis=0), bounds.max(axis=0)
     if pitch is None:
@@ -118,10 +132,93 @@ def volume_iou(
         raise ValueError(f"pitch must be a positive length, got {pitch}")
     counts = np.maximum(np.ceil((high - low) / pitch).astype(np.int64), 1)
     origin = (low + high) / 2.0 - counts * pitch / 2.0
-    inside_a = inside_grid(a, origin, pitch, counts)
-    inside_b = inside_grid(b, origin, pitch, counts)
-    union = np.count_nonzero(inside_a | inside_b)
-    return 1.0 if union == 0 else np.count_nonzero(inside_a & inside_b) / union
+
+    def centre_of(cells: np.ndarray) -> np.ndarray:
+        return origin + (np.argwhere(cells) + 0.5) * pitch
+
+    return centre_of, inside_grid(a, origin, pitch, counts), inside_grid(b, origin, pitch, counts)
+
+
+@dataclass(frozen=True)
+class VolumeLosses:
+    """Where a reconstruction's volume IoU against a reference falls short of 1, on a grid: shares of the union
+    of the two, which add up to ``1 - iou``.
+
+    A cell is inside a shape's *visual hull* when its centre projects inside that shape's silhouette in both
+    views.
+
+    Attributes
+    ----------
+    iou : the volume IoU on the grid
+    extra_inside : cells the reconstruction fills and the reference does not, inside the reference's visual hull
+        (a section's shape or a hidden extent: what the two silhouettes cannot tell)
+    extra_outside : the same outside the reference's visual hull (a silhouette too wide)
+    missed_sections : reference cells the reconstruction misses inside one part's own visual hull (the sections'
+        shape, the ends)
+    missed_junctions : reference cells missed inside the reconstruction's visual hull but no single part's
+        (between parts)
+    missed_outside : reference cells missed outside the reconstruction's visual hull (a silhouette too narrow, a
+        part left out)
+    """
+
+    iou: float
+    extra_inside: float
+    extra_outside: float
+    missed_sections: float
+    missed_junctions: float
+    missed_outside: float
+
+
+def volume_losses(parts, reference, cameras, shapes: dict, *, resolution: int = VOXEL_RESOLUTION) -> VolumeLosses:
+    """Split a reconstruction's shortfall in volume IoU by where it lies (:class:`VolumeLosses`).
+
+    Parameters
+    ----------
+    parts : trimesh.Trimesh or a sequence of them, the reconstruction's parts (each part's own visual hull counts)
+    reference : trimesh.Trimesh or a sequence of them, closed for a meaningful answer (see :func:`inside_grid`)
+    cameras : the two views' cameras, ``cameras["front"]`` and ``cameras["side"]`` (a ``StereoPair``)
+    shapes : view -> (H, W), the drawings' sizes in pixels
+    resolution : cells along the longest side of the common bounding box
+
+    Returns
+    -------
+    :class:`VolumeLosses`
+    """
+    made_parts, truth = _mesh_list(parts, "parts"), _mesh_list(reference, "reference")
+    centre_of, made, true_cells = _common_grid(made_parts, truth, pitch=None, resolution=resolution)
+    union = max(np.count_nonzero(made | true_cells), 1)
+
+    def silhouettes(meshes: list) -> dict:
+        vertices, faces = _soup(meshes)
+        return {view: silhouette_mask(vertices, faces, cameras[view], shapes[view]) for view in VIEW_NAMES}
+
+    extra, missed = centre_of(made & ~true_cells), centre_of(true_cells & ~made)
+    extra_inside = np.count_nonzero(_in_hull(extra, cameras, silhouettes(truth)))
+    in_union = _in_hull(missed, cameras, silhouettes(made_parts))
+    in_part = np.zeros(len(missed), bool)
+    for part in made_parts:
+        in_part |= _in_hull(missed, cameras, silhouettes([part]))
+    return VolumeLosses(
+        iou=float(np.count_nonzero(made & true_cells) / union),
+        extra_inside=float(extra_inside / union),
+        extra_outside=float((len(extra) - extra_inside) / union),
+        missed_sections=float(np.count_nonzero(in_part) / union),
+        missed_junctions=float(np.count_nonzero(in_union & ~in_part) / union),
+        missed_outside=float(np.count_nonzero(~in_union) / union),
+    )
+
+
+def _in_hull(points: np.ndarray, cameras, silhouettes: dict) -> np.ndarray:
+    """(n,) bool: which of (n, 3) world ``points`` project inside ``silhouettes`` (view -> (H, W) bool) in both
+    views (off the image is outside)."""
+    inside = np.ones(len(points), bool)
+    for view in VIEW_NAMES:
+        mask = silhouettes[view]
+        x, y = np.floor(cameras[view].project(points)).astype(np.intp).T
+        on = (x >= 0) & (x < mask.shape[1]) & (y >= 0) & (y < mask.shape[0])
+        inside &= on
+        inside[on] &= mask[y[on], x[on]]
+    return inside
 
 
 def inside_grid(meshes, origin, pitch: float, counts) -> np.ndarray:

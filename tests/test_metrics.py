@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from ortho_widgets.geometry.cameras import Camera
+from ortho_widgets.geometry.cameras import Camera, StereoPair
 from ortho_widgets.geometry.raster import silhouette_mask
-from ortho_widgets.metrics import chamfer_distance, inside_grid, silhouette_iou, volume_iou
+from ortho_widgets.metrics import chamfer_distance, inside_grid, silhouette_iou, volume_iou, volume_losses
 
 METHODS = ["boolean", "voxel"]
 
@@ -137,3 +137,47 @@ def test_silhouette_iou_of_a_shifted_disc():
     assert silhouette_iou([ball, shifted], camera, target) == pytest.approx(np.pi / (2 * np.pi - lens), rel=0.02)
     with pytest.raises(ValueError, match="target_mask"):
         silhouette_iou(ball, camera, target[0])
+
+
+def _losses(made, reference):
+    """:func:`volume_losses` in two 128-pixel views of 40 px per unit, with the five shares checked to add up."""
+    cameras = StereoPair(Camera("front", (64.0, 100.0), 40.0), Camera("side", (64.0, 100.0), 40.0))
+    losses = volume_losses(made, reference, cameras, {"front": (128, 128), "side": (128, 128)})
+    shares = (losses.extra_inside, losses.extra_outside, losses.missed_sections, losses.missed_junctions)
+    assert sum(shares) + losses.missed_outside == pytest.approx(1.0 - losses.iou, abs=1e-12)
+    return losses
+
+
+def _only(losses, name: str) -> float:
+    """The share ``name`` of ``losses``, after checking that the other four are (nearly) empty."""
+    names = ("extra_inside", "extra_outside", "missed_sections", "missed_junctions", "missed_outside")
+    assert sum(getattr(losses, other) for other in names if other != name) < 0.002
+    return getattr(losses, name)
+
+
+def test_volume_losses_put_each_shortfall_where_it_lies():
+    # a unit box (40 px across) on the ground, the cylinder along Y inscribed in it, a box twice as wide in X, and
+    # the box's two halves in X, each filling one half in Z
+    def placed(mesh, offset=(0.0, 0.0, 0.0)):
+        mesh.apply_translation(np.add([0.0, 0.5, 0.0], offset))
+        return mesh
+
+    box = placed(trimesh.creation.box(extents=[1.0, 1.0, 1.0]))
+    cylinder = trimesh.creation.cylinder(radius=0.5, height=1.0, sections=128)
+    cylinder.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 2, [1, 0, 0]))
+    cylinder = placed(cylinder)
+    wide = placed(trimesh.creation.box(extents=[2.0, 1.0, 1.0]))
+    halves = [
+        placed(trimesh.creation.box(extents=[0.5, 1.0, 0.5]), (-0.25, 0.0, -0.25)),
+        placed(trimesh.creation.box(extents=[0.5, 1.0, 0.5]), (0.25, 0.0, 0.25)),
+    ]
+    assert _losses(box, box).iou == 1.0
+    # the same silhouettes: a cylinder misses the box's corners inside its own hull, a box adds them inside the
+    # cylinder's (1 - pi / 4 of the box)
+    assert _only(_losses(cylinder, box), "missed_sections") == pytest.approx(1 - np.pi / 4, abs=0.01)
+    assert _only(_losses(box, cylinder), "extra_inside") == pytest.approx(1 - np.pi / 4, abs=0.01)
+    # twice as wide: half of it outside the reference's silhouette; half as wide: half the reference outside its own
+    assert _only(_losses(wide, box), "extra_outside") == pytest.approx(0.5, abs=0.01)
+    assert _only(_losses(box, wide), "missed_outside") == pytest.approx(0.5, abs=0.01)
+    # two parts whose silhouettes together cover the box's, but whose own hulls each cover only a quarter of it
+    assert _only(_losses(halves, box), "missed_junctions") == pytest.approx(0.5, abs=0.01)
