@@ -185,6 +185,12 @@ def volume_losses(parts, reference, cameras, shapes: dict, *, resolution: int = 
     :class:`VolumeLosses`
     """
     made_parts, truth = _mesh_list(parts, "parts"), _mesh_list(reference, "reference")
+    for view in VIEW_NAMES:
+        size = shapes.get(view) if isinstance(shapes, dict) else None
+        if size is None or len(size) != 2 or min(int(n) for n in size) < 1:
+            raise ValueError(
+                f"shapes must give the (H, W) pixels of both views, 'front' and 'side'; {view!r}: {size!r}"
+            )
     centre_of, made, true_cells = _common_grid(made_parts, truth, pitch=None, resolution=resolution)
     union = max(np.count_nonzero(made | true_cells), 1)
 

@@ -139,10 +139,13 @@ def test_silhouette_iou_of_a_shifted_disc():
         silhouette_iou(ball, camera, target[0])
 
 
+#: two 128-pixel views of 40 px per unit, the ground on row 100
+TWO_VIEWS = StereoPair(Camera("front", (64.0, 100.0), 40.0), Camera("side", (64.0, 100.0), 40.0))
+
+
 def _losses(made, reference):
-    """:func:`volume_losses` in two 128-pixel views of 40 px per unit, with the five shares checked to add up."""
-    cameras = StereoPair(Camera("front", (64.0, 100.0), 40.0), Camera("side", (64.0, 100.0), 40.0))
-    losses = volume_losses(made, reference, cameras, {"front": (128, 128), "side": (128, 128)})
+    """:func:`volume_losses` in :data:`TWO_VIEWS`, with the five shares checked to add up."""
+    losses = volume_losses(made, reference, TWO_VIEWS, {"front": (128, 128), "side": (128, 128)})
     shares = (losses.extra_inside, losses.extra_outside, losses.missed_sections, losses.missed_junctions)
     assert sum(shares) + losses.missed_outside == pytest.approx(1.0 - losses.iou, abs=1e-12)
     return losses
@@ -181,3 +184,5 @@ def test_volume_losses_put_each_shortfall_where_it_lies():
     assert _only(_losses(box, wide), "missed_outside") == pytest.approx(0.5, abs=0.01)
     # two parts whose silhouettes together cover the box's, but whose own hulls each cover only a quarter of it
     assert _only(_losses(halves, box), "missed_junctions") == pytest.approx(0.5, abs=0.01)
+    with pytest.raises(ValueError, match="shapes must give"):
+        volume_losses(box, box, TWO_VIEWS, {"front": (128, 128)})
