@@ -287,8 +287,11 @@ def quality_markdown(scores: dict) -> str:
 
 def losses_table(scores: dict, label: str) -> list[str]:
     """Markdown lines: where each case's volume IoU falls short in one setting (``VolumeLosses``), and the means."""
-    rows = {name: per_case[label].losses for name, per_case in scores.items() if label in per_case}
-    rows = {name: losses for name, losses in rows.items() if losses is not None}
+    rows = {
+        name: per_case[label].losses
+        for name, per_case in scores.items()
+        if label in per_case and per_case[label].losses is not None
+    }
     if not rows:
         return []
     fields = ("iou", "extra_inside", "extra_outside", "missed_sections", "missed_junctions", "missed_outside")
