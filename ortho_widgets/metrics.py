@@ -200,10 +200,13 @@ def volume_losses(parts, reference, cameras, shapes: dict, *, resolution: int = 
 
     extra, missed = centre_of(made & ~true_cells), centre_of(true_cells & ~made)
     extra_inside = np.count_nonzero(_in_hull(extra, cameras, silhouettes(truth)))
-    in_union = _in_hull(missed, cameras, silhouettes(made_parts))
+    own = [silhouettes([part]) for part in made_parts]
+    # the reconstruction's silhouette is its parts' together: one rasterisation each
+    together = {view: np.logical_or.reduce([masks[view] for masks in own]) for view in VIEW_NAMES}
+    in_union = _in_hull(missed, cameras, together)
     in_part = np.zeros(len(missed), bool)
-    for part in made_parts:
-        in_part |= _in_hull(missed, cameras, silhouettes([part]))
+    for masks in own:
+        in_part |= _in_hull(missed, cameras, masks)
     return VolumeLosses(
         iou=float(np.count_nonzero(made & true_cells) / union),
         extra_inside=float(extra_inside / union),
