@@ -65,6 +65,8 @@ class Score:
     chamfer : symmetric Chamfer distance / the truth's bounding-box diagonal
     time_ms : median reconstruction time (edges cached, as in the widgets after the first run)
     losses : where the volume IoU falls short (``metrics.VolumeLosses``), for the settings held to the targets
+    worst_part : (name, share of the union) of the part that alone holds the most of the volume the truth lacks
+        (``VolumeLosses.extra_by_part``), with ``losses``
     """
 
     parts: int
@@ -74,6 +76,7 @@ class Score:
     chamfer: float
     time_ms: float
     losses: VolumeLosses | None = None
+    worst_part: tuple[str, float] | None = None
 
 
 def case_names() -> list[str]:
@@ -187,6 +190,8 @@ def run_cases(names: list[str], *, pictures: bool = True) -> dict:
                 figures.losses = volume_losses(
                     list(result.parts.values()), truth, doc.cameras, shapes, resolution=VOXELS
                 )
+                by_part = zip(result.parts, figures.losses.extra_by_part, strict=True)
+                figures.worst_part = max(by_part, key=lambda item: item[1])
             per_case[label], results[label] = figures, result
             print(f"{name:12s} {label:24s} {format_row(figures)}")
         if pictures and results:
@@ -288,7 +293,7 @@ def quality_markdown(scores: dict) -> str:
 def losses_table(scores: dict, label: str) -> list[str]:
     """Markdown lines: where each case's volume IoU falls short in one setting (``VolumeLosses``), and the means."""
     rows = {
-        name: per_case[label].losses
+        name: per_case[label]
         for name, per_case in scores.items()
         if label in per_case and per_case[label].losses is not None
     }
@@ -300,16 +305,20 @@ def losses_table(scores: dict, label: str) -> list[str]:
         "grid (the five add up to 1 - IoU there): volume the truth lacks, inside its visual hull (both its "
         "silhouettes: a section's shape or a hidden extent, which two views cannot show) or outside it; truth "
         "missed inside one part's own visual hull (the sections' shape, the ends), between parts (inside the "
-        "reconstruction's visual hull but no single part's), or outside the reconstruction's silhouettes.",
+        "reconstruction's visual hull but no single part's), or outside the reconstruction's silhouettes. The "
+        "last column names the part that alone fills the most of the volume the truth lacks: where a stroke "
+        "would help most.",
         "",
         "| case | volume IoU (grid) | extra, inside the truth's hull | extra, outside | missed, in a part's hull "
-        "| missed, between parts | missed, outside the silhouettes |",
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: |",
+        "| missed, between parts | missed, outside the silhouettes | most extra in one part |",
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |",
     ]
-    for name, losses in rows.items():
-        lines.append(f"| {name} | " + " | ".join(f"{getattr(losses, f):.3f}" for f in fields) + " |")
-    mean = [np.mean([getattr(losses, f) for losses in rows.values()]) for f in fields]
-    lines += ["| **mean** | " + " | ".join(f"**{v:.3f}**" for v in mean) + " |", ""]
+    for name, figures in rows.items():
+        part, share = figures.worst_part
+        shares = " | ".join(f"{getattr(figures.losses, f):.3f}" for f in fields)
+        lines.append(f"| {name} | {shares} | {part} {share:.3f} |")
+    mean = [np.mean([getattr(figures.losses, f) for figures in rows.values()]) for f in fields]
+    lines += ["| **mean** | " + " | ".join(f"**{v:.3f}**" for v in mean) + " | |", ""]
     return lines
 
 

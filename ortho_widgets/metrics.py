@@ -109,17 +109,19 @@ def volume_iou(
             raise ValueError(
                 f"method='boolean' needs closed volumes, but a component of {which} is not one; use method='voxel'"
             )
-    inside_a, inside_b = _common_grid(a, b, pitch=pitch, resolution=resolution)[1:]
+    inside = _common_grid(a, b, pitch=pitch, resolution=resolution)[1]
+    inside_a, inside_b = inside(a), inside(b)
     union = np.count_nonzero(inside_a | inside_b)
     return 1.0 if union == 0 else np.count_nonzero(inside_a & inside_b) / union
 
 
 def _common_grid(a: list, b: list, *, pitch: float | None, resolution: int):
-    """A grid over the common bounding box of two lists of meshes and which cells each fills.
+    """A grid over the common bounding box of two lists of meshes.
 
-    Returns ``(centre_of, inside_a, inside_b)``: a function from an (nx, ny, nz) bool selection of cells to their
-    (n, 3) centres, and the two (nx, ny, nz) bool :func:`inside_grid` answers. ``pitch`` and ``resolution`` as in
-    :func:`volume_iou`.
+    Returns ``(centre_of, inside, inside_box)``: a function from an (nx, ny, nz) bool selection of cells to their
+    (n, 3) centres; one from a list of meshes to the (nx, ny, nz) bool cells they fill (:func:`inside_grid`); and
+    one from a single mesh to the cells it fills within its own bounding box, as (the box's 3 slices of the grid,
+    its bool cells). ``pitch`` and ``resolution`` as in :func:`volume_iou`.
     """
     bounds = np.vstack((_bounds(a), _bounds(b)))
     low, high = bounds.min(axis=0), bounds.max(axis=0)
@@ -136,7 +138,17 @@ def _common_grid(a: list, b: list, *, pitch: float | None, resolution: int):
     def centre_of(cells: np.ndarray) -> np.ndarray:
         return origin + (np.argwhere(cells) + 0.5) * pitch
 
-    return centre_of, inside_grid(a, origin, pitch, counts), inside_grid(b, origin, pitch, counts)
+    def inside(meshes: list) -> np.ndarray:
+        return inside_grid(meshes, origin, pitch, counts)
+
+    def inside_box(mesh) -> tuple[tuple[slice, ...], np.ndarray]:
+        low, high = (np.floor((corner - origin) / pitch).astype(np.int64) for corner in _bounds([mesh]))
+        low = np.clip(low, 0, counts - 1)
+        high = np.clip(high + 1, low + 1, counts)
+        cells = inside_grid([mesh], origin + low * pitch, pitch, high - low)
+        return tuple(slice(start, stop) for start, stop in zip(low, high, strict=True)), cells
+
+    return centre_of, inside, inside_box
 
 
 @dataclass(frozen=True)
@@ -159,6 +171,8 @@ class VolumeLosses:
         (between parts)
     missed_outside : reference cells missed outside the reconstruction's visual hull (a silhouette too narrow, a
         part left out)
+    extra_by_part : one share per part, in the order given: the cells the reference lacks that this part alone
+        fills (which part to fix; cells two parts fill count for neither)
     """
 
     iou: float
@@ -167,6 +181,7 @@ class VolumeLosses:
     missed_sections: float
     missed_junctions: float
     missed_outside: float
+    extra_by_part: tuple[float, ...]
 
 
 def volume_losses(parts, reference, cameras, shapes: dict, *, resolution: int = VOXEL_RESOLUTION) -> VolumeLosses:
@@ -191,8 +206,15 @@ def volume_losses(parts, reference, cameras, shapes: dict, *, resolution: int = 
             raise ValueError(
                 f"shapes must give the (H, W) pixels of both views, 'front' and 'side'; {view!r}: {size!r}"
             )
-    centre_of, made, true_cells = _common_grid(made_parts, truth, pitch=None, resolution=resolution)
+    centre_of, inside, inside_box = _common_grid(made_parts, truth, pitch=None, resolution=resolution)
+    made, true_cells = inside(made_parts), inside(truth)
     union = max(np.count_nonzero(made | true_cells), 1)
+    boxes = [inside_box(part) for part in made_parts]
+    filled_by = np.zeros(made.shape, np.int32)  # how many parts fill each cell
+    for box, cells in boxes:
+        filled_by[box] += cells
+    lone_extra = (filled_by == 1) & made & ~true_cells
+    extra_by_part = tuple(float(np.count_nonzero(cells & lone_extra[box]) / union) for box, cells in boxes)
 
     def silhouettes(meshes: list) -> dict:
         vertices, faces = _soup(meshes)
@@ -214,6 +236,7 @@ def volume_losses(parts, reference, cameras, shapes: dict, *, resolution: int = 
         missed_sections=float(np.count_nonzero(in_part) / union),
         missed_junctions=float(np.count_nonzero(in_union & ~in_part) / union),
         missed_outside=float(np.count_nonzero(~in_union) / union),
+        extra_by_part=extra_by_part,
     )
 
 

@@ -186,3 +186,17 @@ def test_volume_losses_put_each_shortfall_where_it_lies():
     assert _only(_losses(halves, box), "missed_junctions") == pytest.approx(0.5, abs=0.01)
     with pytest.raises(ValueError, match="shapes must give"):
         volume_losses(box, box, TWO_VIEWS, {"front": (128, 128)})
+
+
+def test_volume_losses_name_the_part_that_holds_the_extra_volume():
+    box = trimesh.creation.box(extents=[1.0, 1.0, 1.0])
+    wide = trimesh.creation.box(extents=[2.0, 1.0, 1.0])
+    small = trimesh.creation.box(extents=[0.5, 0.5, 0.5])
+    for mesh in (box, wide, small):
+        mesh.apply_translation([0.0, 0.5, 0.0])
+    # the box is the reference; the wide part alone adds its two wings (half of the union)
+    by_part = _losses([small, wide], box).extra_by_part
+    assert by_part[0] == 0.0
+    assert by_part[1] == pytest.approx(0.5, abs=0.01)
+    # two parts that both fill the wings: neither alone is to blame
+    assert _losses([wide, wide.copy()], box).extra_by_part == (0.0, 0.0)
