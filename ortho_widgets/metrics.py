@@ -142,11 +142,11 @@ def _common_grid(a: list, b: list, *, pitch: float | None, resolution: int):
         return inside_grid(meshes, origin, pitch, counts)
 
     def inside_box(mesh) -> tuple[tuple[slice, ...], np.ndarray]:
-        low, high = (np.floor((corner - origin) / pitch).astype(np.int64) for corner in _bounds([mesh]))
-        low = np.clip(low, 0, counts - 1)
-        high = np.clip(high + 1, low + 1, counts)
-        cells = inside_grid([mesh], origin + low * pitch, pitch, high - low)
-        return tuple(slice(start, stop) for start, stop in zip(low, high, strict=True)), cells
+        first, last = (np.floor((corner - origin) / pitch).astype(np.int64) for corner in _bounds([mesh]))
+        first = np.clip(first, 0, counts - 1)
+        stop = np.clip(last + 1, first + 1, counts)
+        cells = inside_grid([mesh], origin + first * pitch, pitch, stop - first)
+        return tuple(slice(start, end) for start, end in zip(first, stop, strict=True)), cells
 
     return centre_of, inside, inside_box
 
