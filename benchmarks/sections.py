@@ -1,10 +1,10 @@
 """Where along a part its shape departs from the truth: section IoU over the skeleton's ends and middle.
 
 For each listed part of a benchmark case, the part's final mesh and the case's ``truth.ply`` are sliced by the
-planes normal to the part's skeleton at each of its samples. The truth's slice is kept within
-``NEIGHBOURHOOD`` times the part's own slice's box (so at a junction it holds the neighbour too). The sections'
-IoU is averaged over the skeleton's first ``STRETCH``, its middle and its last ``STRETCH``, and the part's
-false area (its slice outside the truth's) is split between them. Prints the tables and writes them into
+planes normal to the part's skeleton at each of its samples. The truth's slice is kept within the part's
+own slice's box scaled by ``NEIGHBOURHOOD`` about the skeleton (so at a junction it holds the neighbour too).
+The sections' IoU is averaged over the skeleton's first ``STRETCH``, its middle and its last ``STRETCH``, and
+the part's false area (its slice outside the truth's) is split between them. Prints the tables and writes them into
 ``docs/quality-cases.md`` (section "sections"). Run from the repository root:
 
     python benchmarks/sections.py
@@ -22,7 +22,7 @@ from shapely.geometry import LineString, box
 from shapely.ops import polygonize
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from quality import CASES, TARGETED, load_truth  # noqa: E402
+from quality import CASES, SETTINGS, TARGETED, load_truth  # noqa: E402
 from report import write_section  # noqa: E402
 
 from ortho_widgets import reconstruct  # noqa: E402
@@ -43,7 +43,8 @@ STRETCH = 0.2
 #: the truth's slice is kept within this many times the part's own slice's box
 NEIGHBOURHOOD = 1.6
 #: the document each targeted setting reads
-FILES = dict(zip(TARGETED, ("doc.json", "doc_refined.json"), strict=True))
+FILES = {label: file for label, file, _ in SETTINGS if label in TARGETED}
+PERCENT = int(round(100 * STRETCH))
 
 
 def plane_slice(mesh: trimesh.Trimesh, centre: np.ndarray, axes: np.ndarray, normal: np.ndarray):
@@ -59,7 +60,7 @@ def plane_slice(mesh: trimesh.Trimesh, centre: np.ndarray, axes: np.ndarray, nor
 
 def section_profile(mesh: trimesh.Trimesh, geometry, truth: trimesh.Trimesh) -> np.ndarray:
     """(s, 2) float per skeleton sample: the section's IoU with the truth's nearby slice (NaN where the plane
-    misses the part) and the part's slice area outside the truth's (the plane's units squared)."""
+    misses the part) and the part's slice area outside the truth's (world units squared)."""
     profile = np.full((len(geometry.positions), 2), np.nan)
     for i, (centre, normal, axes) in enumerate(zip(geometry.positions, geometry.tangents, geometry.axes, strict=True)):
         made = plane_slice(mesh, centre, axes, normal)
@@ -85,11 +86,10 @@ def stretches(profile: np.ndarray) -> dict:
 
 def stretches_table(setting: str, figures: dict) -> list[str]:
     """Markdown lines: one row per part of ``figures`` ((case, part) -> :func:`stretches`)."""
-    percent = int(round(100 * STRETCH))
     lines = [
         f"{setting.capitalize()}:",
         "",
-        f"| part | first {percent} % | middle | last {percent} % | its false area in the ends |",
+        f"| part | first {PERCENT} % | middle | last {PERCENT} % | its false area in the ends |",
         "| --- | ---: | ---: | ---: | ---: |",
     ]
     for (case, part), values in figures.items():
@@ -100,11 +100,10 @@ def stretches_table(setting: str, figures: dict) -> list[str]:
 
 
 def main() -> None:
-    percent = int(round(100 * STRETCH))
     lines = [
-        f"`python benchmarks/sections.py`: mean section IoU over the skeleton's first {percent} %, middle and last "
-        f"{percent} % (the truth's slice kept within {NEIGHBOURHOOD} times the part's own), and the share of the "
-        "part's false section area that lies in the two ends.",
+        f"`python benchmarks/sections.py`: mean section IoU over the skeleton's first {PERCENT} %, middle and last "
+        f"{PERCENT} % (the truth's slice kept within the part's own slice's box scaled {NEIGHBOURHOOD} times about "
+        "the skeleton), and the share of the part's false section area that lies in the two ends.",
         "",
     ]
     for setting, file in FILES.items():
