@@ -106,13 +106,12 @@ def main() -> None:
         "the skeleton), and the share of the part's false section area that lies in the two ends.",
         "",
     ]
+    truths = {case: load_truth(case) for case, _ in PARTS}
     for setting, file in FILES.items():
         figures = {}
         for case, part in PARTS:
             result = reconstruct(Document.load(CASES / case / file))
-            figures[case, part] = stretches(
-                section_profile(result.parts[part], result.geometry[part], load_truth(case))
-            )
+            figures[case, part] = stretches(section_profile(result.parts[part], result.geometry[part], truths[case]))
         lines += stretches_table(setting, figures)
     markdown = "\n".join(lines)
     print(markdown)
