@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 import importlib.util
 import json
 import os
@@ -302,7 +303,12 @@ def _three_parts(data):
         (_set("views.front.image", 7), "views.front.image: expected a relative path or a data: URI, got 7"),
         (
             _set("views.front.image", "data:text/plain,hi"),
-            "views.front.image: a data: URI must start 'data:image/<type>;base64,', got 'data:text/plain,hi'",
+            "views.front.image: a data: URI must start 'data:image/png;base64,' (PNG only), got 'data:text/plain,hi'",
+        ),
+        (
+            _set("views.front.image", "data:image/jpeg;base64,/9j/4AAQ"),
+            "views.front.image: a data: URI must start 'data:image/png;base64,' (PNG only), "
+            "got 'data:image/jpeg;base64,/9j/4AAQ'",
         ),
         (_set("views.front.origin", [1.0]), "views.front.origin: expected 2 numbers [x, y], got [1]"),
         (_set("views.front.origin", ["1", 2]), 'views.front.origin: expected 2 numbers [x, y], got ["1", 2]'),
@@ -349,6 +355,20 @@ def _three_parts(data):
             "parts[0].alignment.side: expected a list of [x, y] number pairs, got [[1, null], [3, 4]]",
         ),
         (
+            _set("parts.0.alignment.front", [[True, 300.0], [256.0, 220.0], [256.0, 140.0]]),
+            "parts[0].alignment.front: expected a list of [x, y] number pairs, got [[true, 300], [256, 220], "
+            "[256, 140]]",
+        ),
+        (
+            _set("parts.0.additions.0.points", [[True, False], [3, 4]]),
+            "parts[0].additions[0].points: expected a list of [x, y] number pairs, got [[true, false], [3, 4]]",
+        ),
+        (_set("note", float("nan")), "note: NaN is not a JSON number (JSON has no NaN or Infinity)"),
+        (
+            _set("parts.0.alignment.tool", {"scale": [1, float("-inf")]}),
+            "parts[0].alignment.tool.scale[1]: -Infinity is not a JSON number (JSON has no NaN or Infinity)",
+        ),
+        (
             _set("parts.0.alignment.side", [[1, 2], [float("nan"), 4], [5, 6]]),
             "parts[0].alignment.side: key points must be finite numbers, point 1 is [NaN, 4]",
         ),
@@ -375,6 +395,7 @@ def _three_parts(data):
         (_set("parts.0.marks.0.kind", ...), "parts[0].marks[0].kind: missing"),
         (_set("parts.0.marks.0.width", 0), "parts[0].marks[0].width: must be > 0, got 0"),
         (_set("parts.0.marks.0.width", "6"), 'parts[0].marks[0].width: expected a number, got "6"'),
+        (_set("parts.0.marks.0.width", None), "parts[0].marks[0].width: expected a number, got null"),
         (lambda d: _set("parts.1.name", "torso")(_three_parts(d)), 'parts[1].name: "torso" is used twice'),
         (
             lambda d: _set("parts.2.name", "torso")(_set("parts.1.name", "torso")(_three_parts(d))),
@@ -415,22 +436,27 @@ def test_epipolar_disagreement_over_one_pixel_names_the_part_and_key_point():
     data = spec_example()
     data["parts"][0]["alignment"]["side"][1][1] = 221.5
     assert problems_of(data) == [
-        'parts[0].alignment: key point 1 of part "torso" is 1.5 front pixels off its epipolar line '
+        'parts[0].alignment: key point 1 of part "torso" is 1.5 pixels off its epipolar line '
         "(front y=220, side y=221.5); the views must agree within 1 pixel"
     ]
     data["parts"][0]["alignment"]["side"][1][1] = 221.0  # exactly 1 pixel: allowed
     Document.from_dict(data)
 
 
-def test_epipolar_check_compares_world_y_in_front_pixels():
+@pytest.mark.parametrize("finer", ["front", "side"])
+def test_epipolar_check_measures_world_y_in_the_finer_views_pixels(finer):
+    # the spec's "within 1 pixel" holds in both views, whichever view has the larger scale
     data = spec_example()
-    side = data["views"]["side"]
-    side["pixels_per_unit"], side["origin"] = 110.0, [128.0, 240.0]  # half the scale, half the origin
-    data["parts"][0]["alignment"]["side"] = [[125.0, 150.0], [126.0, 110.0], [125.0, 70.0]]
-    Document.from_dict(data)  # the same world Y as the front key points
-    data["parts"][0]["alignment"]["side"][2][1] = 70.6  # 0.6 side pixels = 1.2 front pixels
+    coarse = data["views"]["side" if finer == "front" else "front"]
+    coarse["pixels_per_unit"], coarse["origin"] = 110.0, [128.0, 240.0]  # half the scale, half the origin
+    coarse_points = data["parts"][0]["alignment"]["side" if finer == "front" else "front"]
+    coarse_points[:] = [[125.0, 150.0], [126.0, 110.0], [125.0, 70.0]]
+    Document.from_dict(data)  # the same world Y as the finer view's key points
+    coarse_points[2][1] = 70.6  # 0.6 coarse pixels = 1.2 pixels of the finer view
     (problem,) = problems_of(data)
-    assert problem.startswith('parts[0].alignment: key point 2 of part "torso" is 1.2 front pixels off')
+    assert problem.startswith('parts[0].alignment: key point 2 of part "torso" is 1.2 pixels off')
+    coarse_points[2][1] = 70.4  # 0.8 pixels of the finer view
+    Document.from_dict(data)
 
 
 def test_validate_lists_problems_of_a_document_built_in_code(tmp_path):
@@ -488,7 +514,7 @@ def test_a_huge_finite_origin_is_a_document_error_not_an_overflow():
     doc["views"]["side"]["origin"][1] = 1.7976931348623157e308
     with pytest.raises(DocumentError) as caught:
         Document.from_dict(doc)
-    assert any("off its epipolar line" in p and "inf front pixels" in p for p in caught.value.problems)
+    assert any("off its epipolar line" in p and "inf pixels" in p for p in caught.value.problems)
 
 
 # -- lookups ----------------------------------------------------------------------------------------------
@@ -542,15 +568,37 @@ def test_from_array_defaults_and_data_uri_round_trip(tmp_path):
     assert loaded == doc and np.array_equal(loaded.views["side"].pixels, doc.views["side"].pixels)
 
 
-def test_a_bad_data_uri_fails_when_its_pixels_are_read():
+def test_a_bad_data_uri_is_named_at_load_or_when_its_pixels_are_read(tmp_path):
     data = spec_example()
-    data["views"]["front"]["image"] = "data:image/png;base64,!!!"
-    doc = Document.from_dict(data)
-    with pytest.raises(DocumentError, match=r"^views.front.image: the data: URI is not valid base64"):
-        _ = doc.views["front"].pixels
-    doc.views["front"].image = "data:image/png;base64,AAAA"
-    with pytest.raises(DocumentError, match=r"^views.front.image: cannot decode the image \(3 bytes\)"):
-        _ = doc.views["front"].pixels
+    png = base64.b64encode(cv2.imencode(".png", drawing(40, 30))[1].tobytes()).decode("ascii")
+    bad = {
+        "data:image/png;base64,!!!": "the data: URI is not valid base64",
+        "data:image/png;base64,AAAA": r"the data: URI does not hold a PNG file \(its first bytes are b'\\x00\\x00",
+        "data:image/png;base64," + png[:40]: "cannot decode the image",  # a PNG cut short
+    }
+    for image, problem in bad.items():
+        data["views"]["front"]["image"] = image
+        doc = Document.from_dict(data)  # from_dict does not look at images by default
+        with pytest.raises(DocumentError, match=rf"^views.front.image: {problem}"):
+            _ = doc.views["front"].pixels
+        (tmp_path / "doc.json").write_text(json.dumps(data))
+        write_png(tmp_path / "side.png", drawing(seed=2))
+        if "cannot decode" not in problem:  # the payload is checked at load; decoding waits for the pixels
+            with pytest.raises(DocumentError, match=rf"^views.front.image: {problem}"):
+                Document.load(tmp_path / "doc.json")
+
+
+def test_nan_or_infinity_in_a_file_is_refused_at_load_naming_the_key(tmp_path):
+    # Python's json reads the non-JSON tokens NaN and Infinity; the file could then never be saved again
+    path = example_folder(tmp_path)
+    text = path.read_text()
+    path.write_text(text[:-1] + ', "note": {"weights": [1, NaN]}, "other": Infinity}')
+    with pytest.raises(DocumentError) as caught:
+        Document.load(path)
+    assert caught.value.problems == [
+        "note.weights[1]: NaN is not a JSON number (JSON has no NaN or Infinity)",
+        "other: Infinity is not a JSON number (JSON has no NaN or Infinity)",
+    ]
 
 
 def test_missing_image_file_is_named_at_load_or_when_pixels_are_read(tmp_path):
@@ -750,7 +798,11 @@ def test_schema_is_valid_draft_2020_12_and_accepts_the_spec_example():
         _set("views.front.origin", [1.0]),
         _set("views.side.flip", "no"),
         _set("views.front.image", "data:text/x,1"),
+        _set("views.front.image", "data:image/jpeg;base64,/9j/4AAQ"),
+        _set("views.front.flip", True),
         _set("parts.0.name", ""),
+        _set("parts.0.alignment.front", [[True, 300.0], [256.0, 220.0], [256.0, 140.0]]),
+        _set("parts.0.marks.0.width", None),
         _set("parts.0.alignment.front", [[1, 2]]),
         _set("parts.0.alignment", ...),
         _set("parts.0.additions.0.view", "top"),

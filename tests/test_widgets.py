@@ -186,7 +186,8 @@ def test_edge_and_background_marks_are_dragged(pair, model):
     mark = model.strokes("arm_r")[0]
     np.testing.assert_allclose(mark.points[[0, -1]], [(200, 200), (180, 260)])
     drawn = shapes(front, "annotations", f"edge:{mark.id}")[0]
-    assert drawn.image_px and drawn.width == 6.0 and drawn.colour == THEME.kinds["edge"]
+    # the brush covers what the mark erases or adds: its width either side of the stroke
+    assert drawn.image_px and drawn.width == 12.0 and drawn.colour == THEME.kinds["edge"]
 
 
 # -- edit, eraser, delete, undo -------------------------------------------------------------------------------

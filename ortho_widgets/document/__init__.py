@@ -8,7 +8,7 @@ from __future__ import annotations
 import json
 from importlib import resources
 
-from .annotations import Mark, Part, Stroke
+from .annotations import MARK_WIDTH, Mark, Part, Stroke
 from .document import EPIPOLAR_TOLERANCE_PX, FORMAT, VERSION, Document
 from .errors import DocumentError, UnknownPartError
 from .views import ViewSpec
@@ -16,6 +16,7 @@ from .views import ViewSpec
 __all__ = [
     "EPIPOLAR_TOLERANCE_PX",
     "FORMAT",
+    "MARK_WIDTH",
     "VERSION",
     "Document",
     "DocumentError",

@@ -20,10 +20,12 @@ def is_number(value) -> bool:
 def as_points(value):
     """Best-effort ``(n, 2) float64`` array of ``value``, or ``value`` itself when it is not numeric.
 
-    Only arrays of numbers convert: strings, booleans, ``None`` and ragged lists stay as they are,
-    for :func:`points_problem` to report.
+    Only arrays of numbers convert: strings, booleans (also mixed in among numbers), ``None`` and ragged
+    lists stay as they are, for :func:`points_problem` to report.
     """
     if isinstance(value, np.ndarray) and value.dtype == np.float64:
+        return value
+    if _holds_bool(value):
         return value
     try:
         array = np.asarray(value)
@@ -34,6 +36,38 @@ def as_points(value):
     if array.shape == (0,):  # an empty list: no points rather than a shape error
         array = array.reshape(0, 2)
     return array.astype(np.float64)
+
+
+def _holds_bool(value) -> bool:
+    """True when a list of points (or of numbers) holds a boolean, which JSON does not count as a number."""
+    if not isinstance(value, (list, tuple)):
+        return False
+    rows = (v if isinstance(v, (list, tuple)) else (v,) for v in value)
+    return any(isinstance(w, bool) for row in rows for w in row)
+
+
+def json_problem(value, path: str) -> str | None:
+    """The problem with a value that must be JSON (objects with string keys, lists, finite numbers, strings,
+    booleans, null), or None: an unknown key's value is written back as it was read."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            if not isinstance(key, str):
+                return f"{path}: keys must be strings, got {show(key)}"
+            found = json_problem(item, f"{path}.{key}")
+            if found:
+                return found
+        return None
+    if isinstance(value, (list, tuple)):
+        for i, item in enumerate(value):
+            found = json_problem(item, f"{path}[{i}]")
+            if found:
+                return found
+        return None
+    if isinstance(value, float) and not np.isfinite(value):
+        return f"{path}: {show(value)} is not a JSON number (JSON has no NaN or Infinity)"
+    if value is None or isinstance(value, (bool, int, float, str)):
+        return None
+    return f"{path}: expected JSON data, got a {type(value).__name__}"
 
 
 def points_problem(points, path: str, *, minimum: int, what: str = "points") -> str | None:
@@ -102,6 +136,9 @@ def extra_problems(
             problems.append(f"{prefix}{key}: is a known key, set the attribute instead of putting it in extra")
         elif strict:
             problems.append(f"{prefix}{key}: unknown key (strict=True)")
+        found = json_problem(value, f"{prefix}{key}")
+        if found:
+            problems.append(found)
     return problems
 
 

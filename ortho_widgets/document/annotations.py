@@ -24,6 +24,8 @@ STROKE_KEYS = ("view", "points")
 MARK_KEYS = ("view", "kind", "points", "width")
 PART_KEYS = ("name", "alignment", "additions", "erosions", "marks")
 MARK_KINDS = ("edge", "background")
+#: a mark's ``width`` when the file gives none: pixels either side of its polyline
+MARK_WIDTH = 6.0
 #: the stroke lists of a part, in file order, with the class of their items
 STROKE_LISTS = ("additions", "erosions", "marks")
 
@@ -78,14 +80,14 @@ class Mark:
     view : ``"front"`` or ``"side"``
     points : (n, 2) float64 pixels of that view, n >= 2
     kind : ``"edge"`` (counts as a drawn line) or ``"background"`` (erases edges within ``width`` pixels)
-    width : float > 0, pixels
+    width : float > 0, pixels either side of the polyline (default :data:`MARK_WIDTH`)
     extra : unknown keys of the mark object, written back in place
     """
 
     view: str
     points: np.ndarray
     kind: str
-    width: float = 6.0
+    width: float = MARK_WIDTH
     extra: dict = field(default_factory=dict)
     _absent: frozenset = field(default=frozenset(), init=False)  # optional keys the file did not have
 
@@ -100,14 +102,16 @@ class Mark:
             choice_problem(self.view, VIEWS, f"{path}.view"),
             choice_problem(self.kind, MARK_KINDS, f"{path}.kind"),
             points_problem(self.points, f"{path}.points", minimum=2),
-            positive_problem(self.width, f"{path}.width"),
+            positive_problem(self.width, f"{path}.width")
+            if self.width is not None or "width" in self._absent
+            else f"{path}.width: expected a number, got null",
         ]
         return [p for p in found if p is not None] + extra_problems(self.extra, MARK_KEYS, path, strict=strict)
 
     def to_json(self) -> dict:
         """The mark object of the file (``width`` left out when the file had none and it is the default)."""
         data = {"view": self.view, "kind": self.kind, "points": self.points.tolist()}
-        if not ("width" in self._absent and self.width == 6.0):
+        if not ("width" in self._absent and self.width == MARK_WIDTH):
             data["width"] = self.width
         data.update(copy_json(self.extra))
         return data

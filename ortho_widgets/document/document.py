@@ -16,7 +16,7 @@ import numpy as np
 
 from ..geometry.cameras import Camera, StereoPair
 from ._fields import VIEWS, copy_json, extra_problems, per_view, show
-from .annotations import MARK_KEYS, PART_KEYS, STROKE_KEYS, STROKE_LISTS, Mark, Part, Stroke
+from .annotations import MARK_KEYS, MARK_WIDTH, PART_KEYS, STROKE_KEYS, STROKE_LISTS, Mark, Part, Stroke
 from .errors import DocumentError, UnknownPartError
 from .views import VIEW_KEYS, ViewSpec
 
@@ -24,7 +24,7 @@ FORMAT = "ortho-widgets"
 #: the newest format version this package reads and the one it writes
 VERSION = 1
 DOCUMENT_KEYS = ("format", "version", "views", "parts")
-#: key point i's world Y seen from the front and from the side may differ by this many front pixels (spec)
+#: key point i's world Y seen from the front and from the side may differ by this many pixels of the finer view (spec)
 EPIPOLAR_TOLERANCE_PX = 1.0
 #: slack on the tolerance for floating-point round-off in the pixel -> world conversion
 _ROUNDOFF = 1e-9
@@ -70,8 +70,8 @@ class Document:
         path : the ``.json`` file; relative image paths are relative to its folder
         allow_outside : accept image paths that leave the folder (``..``, absolute)
         strict : unknown keys are errors
-        check_images : image files must exist (they are not decoded until :attr:`ViewSpec.pixels`);
-            pass False to read the annotations of a document whose images are missing
+        check_images : image files must exist and embedded images must be base64 PNG (neither is decoded
+            until :attr:`ViewSpec.pixels`); pass False to read the annotations of a document whose images are missing
 
         Raises :class:`DocumentError` listing every problem; ``OSError`` when the file cannot be read.
         """
@@ -401,7 +401,7 @@ def _parse_mark(raw: dict, path: str, problems: list[str]) -> Mark:
         raw.get("view"),
         raw.get("points"),
         raw.get("kind"),
-        raw.get("width", 6.0),
+        raw.get("width", MARK_WIDTH),
         {k: copy_json(v) for k, v in raw.items() if k not in MARK_KEYS},
     )
     mark._absent = frozenset() if "width" in raw else frozenset({"width"})
@@ -432,7 +432,7 @@ def _under(path: str, reported: tuple[str, ...]) -> bool:
 
 
 def _epipolar_problems(cameras: StereoPair, part: Part, path: str) -> list[str]:
-    """Key points whose front and side Y disagree by more than :data:`EPIPOLAR_TOLERANCE_PX` front pixels."""
+    """Key points whose front and side Y disagree by more than :data:`EPIPOLAR_TOLERANCE_PX` pixels of either view."""
     front, side = part.alignment["front"], part.alignment["side"]
     # finite but huge calibrations (an origin of 1e308) overflow to an infinite disagreement: a problem, not
     # a floating-point warning
@@ -440,7 +440,7 @@ def _epipolar_problems(cameras: StereoPair, part: Part, path: str) -> list[str]:
         _, disagreement = cameras.triangulate(front, side)
     name = json.dumps(part.name)
     return [
-        f"{path}.alignment: key point {i} of part {name} is {disagreement[i]:.3g} front pixels "
+        f"{path}.alignment: key point {i} of part {name} is {disagreement[i]:.3g} pixels "
         f"off its epipolar line (front y={show(front[i, 1])}, side y={show(side[i, 1])}); "
         f"the views must agree within {show(EPIPOLAR_TOLERANCE_PX)} pixel"
         for i in np.flatnonzero(~(disagreement <= EPIPOLAR_TOLERANCE_PX + _ROUNDOFF))  # (NaN: off too)

@@ -6,7 +6,6 @@ import base64
 import binascii
 import os
 import posixpath
-import re
 from pathlib import Path, PurePosixPath, PureWindowsPath
 
 import cv2
@@ -14,8 +13,8 @@ import numpy as np
 
 from .errors import DocumentError
 
-#: the start of an embedded image: ``data:image/<type>;base64,``
-DATA_URI = re.compile(r"data:image/[A-Za-z0-9.+-]+;base64,")
+#: the start of an embedded image; the spec allows PNG only
+DATA_URI_PREFIX = "data:image/png;base64,"
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
@@ -39,11 +38,22 @@ def reference_problem(image, path: str, *, allow_outside: bool) -> str | None:
     if not isinstance(image, str) or not image:
         return f"{path}: expected a relative path or a data: URI, got {image!r}"
     if is_data_uri(image):
-        if not DATA_URI.match(image):
-            return f"{path}: a data: URI must start 'data:image/<type>;base64,', got {image[:40]!r}"
+        if not image.startswith(DATA_URI_PREFIX):
+            return f"{path}: a data: URI must start {DATA_URI_PREFIX!r} (PNG only), got {image[:40]!r}"
         return None
     if not allow_outside and leaves_folder(image):
         return f"{path}: {image!r} leaves the document's folder; pass allow_outside=True to allow it"
+    return None
+
+
+def embedded_problem(image: str, path: str) -> str | None:
+    """The problem with the payload of a ``data:image/png;base64,`` URI (base64 of a PNG file), or None."""
+    try:
+        data = base64.b64decode(image[len(DATA_URI_PREFIX) :], validate=True)
+    except (binascii.Error, ValueError) as error:
+        return f"{path}: the data: URI is not valid base64 ({error})"
+    if not data.startswith(_PNG_SIGNATURE):
+        return f"{path}: the data: URI does not hold a PNG file (its first bytes are {data[:8]!r})"
     return None
 
 
@@ -55,13 +65,10 @@ def resolve(image: str, base_dir: Path | None) -> Path:
 def reference_bytes(image: str, base_dir: Path | None, what: str) -> bytes:
     """The encoded image bytes of a reference (a file or a data: URI); ``what`` names it in errors."""
     if is_data_uri(image):
-        match = DATA_URI.match(image)
-        if not match:
-            raise DocumentError(f"{what}: a data: URI must start 'data:image/<type>;base64,', got {image[:40]!r}")
-        try:
-            return base64.b64decode(image[match.end() :], validate=True)
-        except (binascii.Error, ValueError) as error:
-            raise DocumentError(f"{what}: the data: URI is not valid base64 ({error})") from None
+        problem = reference_problem(image, what, allow_outside=True) or embedded_problem(image, what)
+        if problem:
+            raise DocumentError(problem)
+        return base64.b64decode(image[len(DATA_URI_PREFIX) :], validate=True)
     file = resolve(image, base_dir)
     try:
         return file.read_bytes()

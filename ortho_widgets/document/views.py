@@ -127,9 +127,10 @@ class ViewSpec:
     def problems(self, path: str, *, allow_outside: bool, strict: bool, check_images: bool) -> list[str]:
         """The problems of ``image`` and ``extra``, each naming ``path.field``."""
         found = [images.reference_problem(self.image, f"{path}.image", allow_outside=allow_outside)]
-        if check_images and found[0] is None and isinstance(self.image, str) and not images.is_data_uri(self.image):
-            file = images.resolve(self.image, self.base_dir)
-            if not file.is_file():
+        if check_images and found[0] is None and isinstance(self.image, str):
+            if images.is_data_uri(self.image):
+                found.append(images.embedded_problem(self.image, f"{path}.image"))
+            elif not (file := images.resolve(self.image, self.base_dir)).is_file():
                 found.append(f"{path}.image: file not found: {self.image!r} (looked in {file.parent})")
         found += extra_problems(self.extra, VIEW_KEYS, path, strict=strict)
         return [p for p in found if p is not None]

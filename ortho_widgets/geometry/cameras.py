@@ -157,7 +157,8 @@ class StereoPair:
         """Corresponding (n, 2) front and side pixels -> ((n, 3) world points, (n,) Y disagreement in pixels).
 
         X comes from the front view, Z from the side view, Y is the mean of the two (the document spec);
-        the disagreement is measured in front-view pixels.
+        the disagreement is measured in pixels of the finer view (the larger ``pixels_per_unit``), so that
+        "within 1 pixel" holds in both views whichever is the front.
         """
         front_h, front_y = self.front.plane_coordinates(front_pixels)
         side_h, side_y = self.side.plane_coordinates(side_pixels)
@@ -168,7 +169,7 @@ class StereoPair:
         y = 0.5 * (front_y + side_y)
         z = side_h * self.side.horizontal_axis[2]
         points = stack_last((front_h, y, z))
-        return points, np.abs(front_y - side_y) * self.front.pixels_per_unit
+        return points, np.abs(front_y - side_y) * max(self.front.pixels_per_unit, self.side.pixels_per_unit)
 
     def epipolar_row(self, view: str, pixels) -> np.ndarray:
         """(n, 2) pixels in ``view`` -> (n,) the pixel row of their epipolar lines in the other view."""

@@ -88,7 +88,8 @@ def stroke_with(stroke, view: str, points: np.ndarray):
 
 
 def new_stroke(kind: str, view: str, points: np.ndarray, width: float | None = None):
-    """A :class:`Stroke` (addition, erosion) or a :class:`Mark` (edge, background; ``width`` pixels, default 6)."""
+    """A :class:`Stroke` (addition, erosion) or a :class:`Mark` (edge, background; ``width`` pixels either side,
+    default :data:`~ortho_widgets.document.MARK_WIDTH`)."""
     if STROKE_LISTS[kind] != "marks":
         return Stroke(view, points)
     return Mark(view, points, kind) if width is None else Mark(view, points, kind, width)

@@ -375,7 +375,8 @@ class Model(HasTraits):
     def add_stroke(self, name: str, kind: str, view: str, points, *, width: float | None = None) -> str | None:
         """Add a stroke of ``kind`` (:data:`STROKE_KINDS`) to part ``name`` in ``view``.
 
-        ``points`` : (n, 2) pixels, n >= 2, inside the image; ``width`` : pixels, marks only (default 6).
+        ``points`` : (n, 2) pixels, n >= 2, inside the image; ``width`` : pixels either side, marks only
+        (default :data:`~ortho_widgets.document.MARK_WIDTH`).
         Returns the stroke's id, or None when rejected.
         """
         if kind not in STROKE_LISTS:

@@ -23,6 +23,7 @@ import numpy as np
 from ipycanvas import MultiCanvas, hold_canvas
 from ipywidgets import HTML, CallbackDispatcher, Image, Layout, VBox
 
+from ..document import MARK_WIDTH
 from ..geometry.curves import SkeletonCurve, remove_coincident
 from ..geometry.edges import edges_for
 from .keys import CLICK_TOOLS, DRAG_TOOLS, TOOLS, action_for
@@ -631,9 +632,9 @@ class ViewCanvas(VBox):
                         f"selected:{ref.id}", "line", self._line(ref.points), theme.selection, theme.selected_width + 4
                     )
                 )
-            if ref.width is not None:  # a mark: a brush of its width, in image pixels
+            if ref.width is not None:  # a mark: a brush reaching its width either side, in image pixels
                 shapes.append(
-                    Shape(f"{ref.kind}:{ref.id}", "line", ref.points, colour, ref.width, alpha=0.5, image_px=True)
+                    Shape(f"{ref.kind}:{ref.id}", "line", ref.points, colour, 2 * ref.width, alpha=0.5, image_px=True)
                 )
             else:
                 shapes.append(Shape(f"{ref.kind}:{ref.id}", "line", self._line(ref.points), colour, theme.line_width))
@@ -673,7 +674,13 @@ class ViewCanvas(VBox):
         if drag is not None and drag.what == "mark" and len(drag.points) >= 2:
             shapes.append(
                 Shape(
-                    "mark", "line", np.array(drag.points), theme.kinds[self.model.tool], 6.0, alpha=0.5, image_px=True
+                    "mark",
+                    "line",
+                    np.array(drag.points),
+                    theme.kinds[self.model.tool],
+                    2 * MARK_WIDTH,
+                    alpha=0.5,
+                    image_px=True,
                 )
             )
         if state.cursor is not None:
