@@ -7,6 +7,10 @@ import sys
 from pathlib import Path
 
 MESH_FORMATS = (".glb", ".obj", ".stl", ".ply")
+#: the library's advice on image paths outside the document's folder, and what a shell user does instead
+ALLOW_OUTSIDE_ADVICE = "allow_outside=True"
+ALLOW_OUTSIDE_HINT = "use --allow-outside to allow it"
+ALLOW_OUTSIDE_HELP = "allow image paths outside the document's folder"
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -28,15 +32,19 @@ def _parser() -> argparse.ArgumentParser:
     rec.add_argument("--samples", type=int, default=None, help="cross-sections along each skeleton")
     rec.add_argument("--ring", type=int, default=None, help="vertices per cross-section")
     rec.add_argument("--no-refine", action="store_true", help="base mesh only (skip the local refinement)")
-    rec.add_argument("--allow-outside", action="store_true", help="allow image paths outside the document's folder")
+    rec.add_argument("--allow-outside", action="store_true", help=ALLOW_OUTSIDE_HELP)
 
     val = commands.add_parser(
         "validate",
         help="check a document against the format",
-        description="Check a document; exit 1 and list every problem if it is not valid.",
+        description=(
+            "Check a document against the format, decode both images and check that every point lies inside "
+            "its image; exit 1 and list every problem if it is not valid."
+        ),
     )
     val.add_argument("document", help="the document (.json)")
     val.add_argument("--strict", action="store_true", help="unknown keys are errors too")
+    val.add_argument("--allow-outside", action="store_true", help=ALLOW_OUTSIDE_HELP)
 
     edg = commands.add_parser(
         "edges",
@@ -66,6 +74,8 @@ def main(argv=None) -> int:
         )
     except (OSError, ValueError) as error:
         sys.stderr.write(f"ortho-widgets {args.command}: {error}\n")
+        if args.command == "reconstruct" and ALLOW_OUTSIDE_ADVICE in str(error):
+            sys.stderr.write(f"{ALLOW_OUTSIDE_HINT}\n")
         return 2
 
 
@@ -85,8 +95,8 @@ def _reconstruct(args) -> int:
         doc = Document.load(args.document, allow_outside=args.allow_outside)
     result = reconstruct(
         doc,
-        samples=args.samples or Resolution.samples,
-        ring=args.ring or Resolution.ring,
+        samples=Resolution.samples if args.samples is None else args.samples,
+        ring=Resolution.ring if args.ring is None else args.ring,
         refine=not args.no_refine,
     )
     for warning in result.warnings:
@@ -106,11 +116,15 @@ def _validate(args) -> int:
     from .document import Document, DocumentError
 
     try:
-        Document.load(args.document, strict=args.strict)
+        problems = Document.load(args.document, strict=args.strict, allow_outside=args.allow_outside).image_problems()
     except DocumentError as error:
+        problems = error.problems
+    if problems:
         sys.stdout.write(f"{args.document}: not valid\n")
-        for problem in error.problems:
+        for problem in problems:
             sys.stdout.write(f"  {problem}\n")
+        if any(ALLOW_OUTSIDE_ADVICE in problem for problem in problems):
+            sys.stdout.write(f"{ALLOW_OUTSIDE_HINT}\n")
         return 1
     sys.stdout.write(f"{args.document}: valid\n")
     return 0
@@ -119,17 +133,27 @@ def _validate(args) -> int:
 def _edges(args) -> int:
     import cv2
 
+    from .document.images import decode
     from .geometry.edges import edges_image, extract_edges
 
-    image = cv2.imread(args.image, cv2.IMREAD_UNCHANGED)
-    if image is None:
-        raise ValueError(f"cannot read an image from {args.image!r}")
-    if image.ndim == 3:
-        image = cv2.cvtColor(image, cv2.COLOR_BGRA2RGBA if image.shape[2] == 4 else cv2.COLOR_BGR2RGB)
-    mask = extract_edges(image)
-    if not cv2.imwrite(args.output, cv2.cvtColor(edges_image(mask), cv2.COLOR_RGB2BGR)):
-        raise ValueError(f"cannot write {args.output!r} (use a .png name)")
-    sys.stdout.write(f"wrote {args.output} ({int(mask.sum())} edge pixels)\n")
+    output = Path(args.output)
+    if output.suffix.lower() != ".png":
+        raise ValueError(f"--output must end in .png (the edges are written as a PNG image), got {output.name!r}")
+    nearest = next(folder for folder in output.parents if folder.exists())  # '.' or '/' at the latest
+    if not nearest.is_dir():
+        raise ValueError(f"cannot write {output}: {nearest} is a file, not a folder")
+    try:
+        data = Path(args.image).read_bytes()
+    except OSError as error:
+        raise OSError(f"cannot read {args.image}: {error.strerror}") from None
+    mask = extract_edges(decode(data, args.image))  # the pixels a document's view decodes to
+    _, png = cv2.imencode(".png", edges_image(mask))  # black and white: the channel order does not matter
+    try:
+        output.parent.mkdir(parents=True, exist_ok=True)
+        output.write_bytes(png.tobytes())
+    except OSError as error:
+        raise OSError(f"cannot write {output}: {error.strerror}") from None
+    sys.stdout.write(f"wrote {output} ({int(mask.sum())} edge pixels)\n")
     return 0
 
 

@@ -1,7 +1,7 @@
 """Compare a reconstruction with ground truth: silhouette IoU, volume IoU (and where it falls short), Chamfer
 distance.
 
-A reconstruction is one mesh per part (``spec/document-v1.md``), and parts overlap where they join, so every
+A reconstruction is one mesh per part (``docs/document-v1.md``), and parts overlap where they join, so every
 metric takes a mesh or a sequence of meshes and measures their union.
 """
 

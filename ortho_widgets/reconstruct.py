@@ -29,6 +29,7 @@ from .base_mesh.cross_sections import pole_directions, quadrant_radii, ring_offs
 from .base_mesh.skeletons import Skeletons, sample_skeletons
 from .base_mesh.sweep import tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances
+from .document import Document, DocumentError
 from .geometry.cameras import VIEW_NAMES, StereoPair
 from .recent import Recent, ids
 from .refinement import bound_rings_to_outlines, refine_boundaries, refine_meshes, refine_sections
@@ -183,6 +184,7 @@ def reconstruct(
     parts=None,
     context: Reconstruction | None = None,
     tolerances: Tolerances = TOLERANCES,
+    check: bool = True,
 ) -> Reconstruction:
     """Reconstruct every part of a document as a generalized cylinder.
 
@@ -196,15 +198,27 @@ def reconstruct(
     context : an earlier reconstruction of this document at the same resolution; with ``parts``, the parts
         it holds that are not reconstructed again still hide and twin the reconstructed ones as they did
         there (occlusion-aware boundaries), so one part can be redone alone and come out as in a full run
+    check : validate the document first, its images and that every point lies inside them (about 1 ms);
+        the reactive model, which checks every edit itself, passes False
 
     Returns
     -------
-    :class:`Reconstruction`
+    :class:`Reconstruction` (no meshes for a document without parts)
+
+    Raises :class:`~ortho_widgets.document.DocumentError` listing every problem of an invalid document.
     """
-    resolution = Resolution(int(samples), int(ring))
+    if not isinstance(doc, Document):
+        raise TypeError(f"reconstruct needs a Document (Document.load(path) reads a file), got {type(doc).__name__}")
+    resolution = Resolution(_count(samples, "samples"), _count(ring, "ring"))
+    if check:
+        problems = doc.validate(allow_outside=True)
+        if problems or (problems := doc.image_problems()):
+            raise DocumentError(problems)
     timings = {}
     start = time.perf_counter()
-    selected = doc.parts if parts is None else [doc.part(name) for name in parts]
+    selected = doc.parts if parts is None else _selected_parts(doc, parts)
+    if not selected:
+        return Reconstruction({}, {}, [], {"total": (time.perf_counter() - start) * 1e3})
     cameras = doc.cameras
     fields = view_fields(doc)
     clock = time.perf_counter()
@@ -254,6 +268,22 @@ def reconstruct(
         timings["refine"], clock = (now - clock) * 1e3, now
     timings["total"] = (time.perf_counter() - start) * 1e3
     return result
+
+
+def _count(value, name: str) -> int:
+    """An integer argument (not a bool, not a float such as 2.5), or TypeError naming it."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise TypeError(f"{name} must be an integer, got {value!r}")
+    return int(value)
+
+
+def _selected_parts(doc, names) -> list:
+    """The parts called ``names``, in that order; each name once."""
+    names = [names] if isinstance(names, str) else list(names)
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise ValueError(f"parts: {', '.join(map(repr, twice))} named more than once")
+    return [doc.part(name) for name in names]
 
 
 def _with_context(doc, selected, context, cameras, skeletons, boundaries):

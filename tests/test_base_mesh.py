@@ -7,7 +7,7 @@ from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, arc, cameras, document_for, el
 
 from ortho_widgets import Document, reconstruct
 from ortho_widgets.base_mesh.boundaries import EdgeField, march_to_edges, ray_polyline_hits, view_rays
-from ortho_widgets.document import Part
+from ortho_widgets.document import DocumentError, Part
 from ortho_widgets.geometry.raster import iou, mesh_silhouette
 
 
@@ -95,11 +95,54 @@ def test_no_edge_within_reach_falls_back_with_a_warning_naming_the_part():
     assert any("'ghost'" in w and "no boundary" in w for w in result.warnings)
 
 
-def test_skeleton_off_the_image_does_not_crash():
+def test_skeleton_off_the_image_is_refused_and_does_not_crash_the_core():
     doc = blank_document([[-300.0, 400.0], [-300.0, 200.0]], [[900.0, 400.0], [900.0, 200.0]])
-    result = reconstruct(doc)
+    with pytest.raises(DocumentError) as caught:
+        reconstruct(doc)
+    assert caught.value.problems == [
+        "parts[0].alignment.front: point 0 (-300, 400) lies outside the front image (512 x 512 pixels)",
+        "parts[0].alignment.side: point 0 (900, 400) lies outside the side image (512 x 512 pixels)",
+    ]
+    result = reconstruct(doc, check=False)  # what the model runs: the core still builds a part
     assert result.parts["ghost"].is_volume
     assert any("'ghost'" in w for w in result.warnings)
+
+
+def test_reconstruct_refuses_what_is_not_a_valid_document():
+    doc = blank_document([[256.0, 400.0], [256.0, 200.0]], [[256.0, 400.0], [256.0, 200.0]])
+    doc.parts[0].alignment["front"][1, 0] = np.nan  # edited in memory, never validated
+    with pytest.raises(DocumentError, match=r"parts\[0\].alignment.front: key points must be finite"):
+        reconstruct(doc)
+    doc.parts[0].alignment["front"][1, 0] = 256.0
+    doc.parts.append(Part("ghost", doc.parts[0].alignment))
+    with pytest.raises(DocumentError, match='"ghost" is used twice'):
+        reconstruct(doc)
+    with pytest.raises(
+        TypeError, match=r"reconstruct needs a Document \(Document.load\(path\) reads a file\), got str"
+    ):
+        reconstruct("character.json")
+
+
+def test_reconstruct_arguments_are_checked():
+    doc = blank_document([[256.0, 400.0], [256.0, 200.0]], [[256.0, 400.0], [256.0, 200.0]])
+    with pytest.raises(TypeError, match="samples must be an integer, got 2.5"):
+        reconstruct(doc, samples=2.5)
+    with pytest.raises(ValueError, match="ring must be at least 3, got 0"):
+        reconstruct(doc, ring=0)
+    with pytest.raises(ValueError, match="parts: 'ghost' named more than once"):
+        reconstruct(doc, parts=["ghost", "ghost"])
+    assert list(reconstruct(doc, parts="ghost").parts) == ["ghost"]
+
+
+def test_a_document_without_parts_gives_an_empty_reconstruction():
+    doc = blank_document([[256.0, 400.0], [256.0, 200.0]], [[256.0, 400.0], [256.0, 200.0]])
+    doc.parts.clear()
+    result = reconstruct(doc)
+    assert result.parts == {} and result.warnings == [] and len(result.mesh.faces) == 0
+    assert (
+        reconstruct(blank_document([[256.0, 400.0], [256.0, 200.0]], [[256.0, 400.0], [256.0, 200.0]]), parts=[]).parts
+        == {}
+    )
 
 
 def test_coincident_key_points_fall_back_to_a_small_part():

@@ -29,7 +29,7 @@ from ortho_widgets.document import (
     schema,
 )
 
-SPEC = Path("/work/shared/spec/document-v1.md")
+SPEC = Path(__file__).resolve().parent.parent / "docs" / "document-v1.md"
 
 
 def spec_example() -> dict:
@@ -724,6 +724,72 @@ def test_save_replaces_the_file_and_keeps_its_permissions(tmp_path):
     assert Document.load(path).part_names == ["chest"]
     assert path.stat().st_mode & 0o777 == 0o640
     assert path.read_text().endswith("\n")
+
+
+def test_save_errors_name_the_file_asked_for_not_the_temporary_one(tmp_path):
+    doc = Document.load(example_folder(tmp_path))
+    (tmp_path / "folder.json").mkdir()
+    with pytest.raises(IsADirectoryError, match=r"^cannot save to '.*folder.json': it is a folder$"):
+        doc.save(tmp_path / "folder.json")
+    with pytest.raises(
+        FileNotFoundError, match=r"^cannot save to '.*nowhere/doc.json': the folder '.*nowhere' does not"
+    ):
+        doc.save(tmp_path / "nowhere" / "doc.json")
+    assert not any(p.name.endswith(".tmp") for p in tmp_path.rglob("*"))
+
+
+def test_save_through_a_symbolic_link_replaces_the_file_it_names(tmp_path):
+    path = example_folder(tmp_path)
+    link = tmp_path / "link.json"
+    link.symlink_to(path.name)
+    doc = Document.load(link)
+    doc.parts[0].name = "chest"
+    doc.save(link)
+    assert link.is_symlink() and Document.load(path).part_names == ["chest"]
+
+
+def test_load_refuses_a_file_that_is_not_utf8(tmp_path):
+    path = example_folder(tmp_path)
+    path.write_bytes(path.read_bytes().replace(b'"torso"', '"t\u00eate"'.encode("latin-1")))
+    with pytest.raises(DocumentError, match=r"^document: .*doc.json is not UTF-8 text \(byte \d+\); save it as UTF-8$"):
+        Document.load(path)
+
+
+def test_image_problems_name_an_undecodable_image_and_points_outside_their_image(tmp_path):
+    path = example_folder(tmp_path)  # 40 x 30 front, spec example points up to (292, 300)
+    (tmp_path / "side.png").write_bytes(b"not a png")
+    # the side image cannot be decoded, so the side's points (its key points, the addition) are not checked
+    assert Document.load(path).image_problems() == [
+        "views.side.image: cannot decode the image (9 bytes)",
+        "parts[0].alignment.front: point 0 (256, 300) lies outside the front image (30 x 40 pixels)",
+        "parts[0].erosions[0].points: point 0 (220, 150) lies outside the front image (30 x 40 pixels)",
+        "parts[0].marks[0].points: point 0 (300, 200) lies outside the front image (30 x 40 pixels)",
+    ]
+    write_png(tmp_path / "side.png", drawing(600, 600))
+    write_png(tmp_path / "front.png", drawing(600, 600))
+    assert Document.load(path).image_problems() == []
+
+
+def test_epipolar_problem_says_when_the_views_are_calibrated_apart():
+    data = spec_example()
+    data["views"]["side"]["origin"][1] = 466.0  # the side's origin row 14 pixels higher
+    problems = problems_of(data)
+    assert len(problems) == 3
+    assert problems[0] == (
+        'parts[0].alignment: key point 0 of part "torso" is 14 pixels off its epipolar line (front y=300, '
+        "side y=300; the front's epipolar line is side y=286, as the views' origin rows are 480 and 466 and their "
+        "pixels per unit 220 and 220); the views must agree within 1 pixel"
+    )
+
+
+def test_from_images_names_the_view_in_its_errors(tmp_path):
+    write_png(tmp_path / "front.png", drawing())
+    with pytest.raises(DocumentError, match=r"^side.image: file not found: 'nope.png'"):
+        Document.from_images(tmp_path / "front.png", tmp_path / "nope.png")
+    with pytest.raises(DocumentError, match=r"^front: expected an \(H, W\), \(H, W, 3\) or \(H, W, 4\) image"):
+        Document.from_images(np.zeros((4, 4, 2), np.uint8), tmp_path / "front.png")
+    with pytest.raises(DocumentError, match="^side: expected an image array or a path to an image file, got NoneType"):
+        Document.from_images(tmp_path / "front.png", None)
 
 
 def test_load_reports_invalid_json(tmp_path):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import ast
 import copy
 import inspect
+import json
 import os
 from pathlib import Path
 from unittest import mock
@@ -143,6 +144,8 @@ def test_from_images_load_save_and_sample(drawings, doc, tmp_path):
         **FAST,
     )
     assert empty.parts == {} and len(empty.mesh.faces) == 0 and empty.document.views["side"].flip
+    with pytest.raises(ValueError, match='views.side.flip: expected true or false, got "no"'):
+        Model.from_images(drawings.front, drawings.side, flip="no", **FAST)
     model = Model(doc, **FAST)
     model.add_stroke("torso", "edge", "front", [[60.0, 70.0], [62.0, 90.0]], width=3.0)
     path = tmp_path / "character.json"
@@ -180,6 +183,8 @@ def test_add_part_with_both_views_checks_their_correspondence(model, doc):
     assert model.add_part("bad", front=front, side=side[:2]) is None and "correspond" in model.error
     assert model.add_part("head", front=front) is None and "already called 'head'" in model.error
     assert model.add_part("bad") is None and "give the key points" in model.error
+    assert model.add_part("bad", front=[["60", "40"], ["60", "20"]]) is None
+    assert model.error.startswith("add part 'bad': front: expected (n, 2) pixel points [[x, y], ...] of numbers")
     assert model.revision == revision
 
 
@@ -341,6 +346,37 @@ def test_set_images_from_a_file_keeps_a_relative_reference(model, fatter, tmp_pa
     assert Model.load(tmp_path / "doc.json", **FAST).document == model.document
 
 
+def test_load_allow_outside_accepts_an_image_outside_the_folder(model, fatter, tmp_path):
+    cv2 = pytest.importorskip("cv2")
+    cv2.imwrite(str(tmp_path / "side.png"), np.ascontiguousarray(fatter.side[:, :, ::-1]))
+    path = tmp_path / "sub" / "doc.json"
+    path.parent.mkdir()
+    model.save(path)
+    data = json.loads(path.read_text())
+    data["views"]["side"]["image"] = "../side.png"
+    path.write_text(json.dumps(data))
+    with pytest.raises(ValueError, match="leaves the document's folder; pass allow_outside=True"):
+        Model.load(path, **FAST)
+    loaded = Model.load(path, allow_outside=True, **FAST).document
+    assert loaded.parts == model.document.parts and np.array_equal(loaded.views["side"].pixels, fatter.side)
+
+
+def test_points_outside_a_new_image_are_rejected(model, doc):
+    before, blank = model.document, np.full((50, 50, 3), 255, np.uint8)
+    assert not model.set_images(front=blank)
+    assert model.error.startswith("set images: parts[0].alignment.front: point 0 (74.79, 94) ")
+    assert model.error.endswith("lies outside the front image (50 x 50 pixels)")
+    assert model.document is before and not model.can_undo
+    small = Document.from_images(
+        blank, doc.views["side"].pixels, origin=doc.views["front"].origin, pixels_per_unit=PIXELS_PER_UNIT
+    )
+    small.parts = copy.deepcopy(doc.parts)
+    assert not model.set_document(small) and "outside the front image (50 x 50 pixels)" in model.error
+    assert model.document is before
+    with pytest.raises(ValueError, match=r"parts\[0\].alignment.front: point 0 .* lies outside the front image"):
+        Model(small, **FAST)
+
+
 def test_set_calibration_keeps_the_epipolar_constraint(model):
     view = model.document.views["front"]
     assert model.set_calibration(pixels_per_unit=view.pixels_per_unit * 1.1)
@@ -383,7 +419,17 @@ def test_selection_and_tool_are_validated(model):
 
 # -- the error path -------------------------------------------------------------------------------
 @pytest.mark.parametrize(
-    "points", [[[60.0, 60.0]], [[60.0, 60.0], [np.nan, 3.0]], [[60.0, 60.0], [500.0, 3.0]], "zigzag", [[1.0, 2.0, 3.0]]]
+    "points",
+    [
+        [[60.0, 60.0]],
+        [[60.0, 60.0], [np.nan, 3.0]],
+        [[60.0, 60.0], [500.0, 3.0]],
+        "zigzag",
+        [[1.0, 2.0, 3.0]],
+        [["60", "60"], ["60", "70"]],
+        [[True, 60.0], [False, 70.0]],
+        np.array([[True, True], [False, True]]),
+    ],
 )
 def test_a_bad_stroke_sets_error_and_keeps_everything(model, points):
     document, mesh, parts, revision = model.document, model.mesh, dict(model.parts), model.revision
@@ -453,6 +499,21 @@ def test_hold_coalesces_a_drag_into_one_update_and_one_undo_step(model):
     assert model.history.undo_labels == ["move key point 1 of 'head'"]
     model.undo()
     assert model.document is before and not model.can_undo and model.can_redo
+
+
+def test_a_rejection_inside_a_hold_outlives_it(model, doc):
+    front = doc.part("head").alignment["front"]
+    counter = Counter(model, ["error"])
+    with model.hold():
+        assert model.add_part("hat", front=front) == "hat"
+        assert model.add_part("hat", front=front) is None
+    assert model.error == "add part 'hat': name: a part is already called 'hat'"
+    assert "hat" in model.parts and counter.counts["error"] == 1
+    assert model.move_point("head", "front", 0, (70.0, 40.0)) and model.error == ""  # the next action clears it
+    with model.hold():  # as does a later action inside the hold
+        assert model.add_part("hat", front=front) is None
+        assert model.rename_part("hat", "cap") == "cap"
+    assert model.error == "" and "cap" in model.parts
 
 
 def test_untouched_parts_keep_their_mesh_objects(doc):

@@ -637,25 +637,31 @@ def test_the_status_line_shows_timing_warnings_and_errors(studio, model):
     assert "error:" in studio.status.value and "outside" in studio.status.value
 
 
-def test_an_uploaded_drawing_replaces_a_view(studio, model):
-    image = np.full((300, 200, 3), 255, np.uint8)
-    cv2.circle(image, (100, 150), 60, (0, 0, 0), 3)
-    ok, png = cv2.imencode(".png", image)
-    studio.uploads["side"].set_state(
+def _upload(studio, view: str, image: np.ndarray) -> None:
+    png = cv2.imencode(".png", image)[1].tobytes()
+    studio.uploads[view].set_state(
         {
             "value": [
-                {
-                    "name": "side.png",
-                    "type": "image/png",
-                    "size": len(png),
-                    "content": memoryview(png.tobytes()),
-                    "last_modified": 0,
-                }
+                {"name": "d.png", "type": "image/png", "size": len(png), "content": memoryview(png), "last_modified": 0}
             ]
         }
     )
-    assert model.document.views["side"].shape == (300, 200)
+
+
+def test_an_uploaded_drawing_replaces_a_view(studio, model):
+    height, width = model.document.views["side"].shape
+    image = np.full((height + 40, width + 20, 3), 255, np.uint8)
+    cv2.circle(image, (100, 150), 60, (0, 0, 0), 3)
+    _upload(studio, "side", image)
+    assert model.document.views["side"].shape == (height + 40, width + 20)
     assert bytes(studio.side.scene("drawing")[0].image.value).startswith(b"\x89PNG")
+
+
+def test_an_uploaded_drawing_too_small_for_the_parts_is_refused_and_says_why(studio, model):
+    before = model.document
+    _upload(studio, "side", np.full((300, 200, 3), 255, np.uint8))
+    assert model.document is before
+    assert "error:" in studio.status.value and "lies outside the side image (200 x 300 pixels)" in studio.status.value
 
 
 def test_calibration_is_applied_to_the_model(studio, model):

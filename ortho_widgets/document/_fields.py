@@ -86,6 +86,18 @@ def points_problem(points, path: str, *, minimum: int, what: str = "points") -> 
     return None
 
 
+def outside_problem(points: np.ndarray, shape: tuple[int, int], view: str, path: str) -> str | None:
+    """The problem of the first of (n, 2) ``points`` outside ``view``'s image of ``shape`` (H, W), that is
+    outside [0, W] x [0, H], naming ``path``; None if every point is inside."""
+    height, width = shape
+    x, y = points[:, 0], points[:, 1]
+    outside = np.flatnonzero((x < 0) | (x > width) | (y < 0) | (y > height))
+    if not outside.size:
+        return None
+    i = outside[0]
+    return f"{path}: point {i} ({x[i]:.4g}, {y[i]:.4g}) lies outside the {view} image ({width} x {height} pixels)"
+
+
 def positive_problem(value, path: str) -> str | None:
     """The problem with a number that must be finite and > 0, or None."""
     if value is None:

@@ -184,6 +184,14 @@ class Part:
         found += extra_problems(self.extra, PART_KEYS, path, strict=strict, nested="alignment")
         return found
 
+    def points_by_field(self, path: str):
+        """Yield ``(field path, view, (n, 2) points)`` for the key points and every stroke and mark of a valid part."""
+        for view in VIEWS:
+            yield f"{path}.alignment.{view}", view, self.alignment[view]
+        for key in STROKE_LISTS:
+            for i, item in enumerate(getattr(self, key)):
+                yield f"{path}.{key}[{i}].points", item.view, item.points
+
     def to_json(self) -> dict:
         """The part object of the file (empty lists the file did not have stay out)."""
         alignment = {view: self.alignment[view].tolist() for view in VIEWS}

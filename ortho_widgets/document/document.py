@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ..geometry.cameras import Camera, StereoPair
-from ._fields import VIEWS, copy_json, extra_problems, per_view, show
+from ._fields import VIEWS, copy_json, extra_problems, outside_problem, per_view, show
 from .annotations import MARK_KEYS, MARK_WIDTH, PART_KEYS, STROKE_KEYS, STROKE_LISTS, Mark, Part, Stroke
 from .errors import DocumentError, UnknownPartError
 from .views import VIEW_KEYS, ViewSpec
@@ -76,9 +76,10 @@ class Document:
         Raises :class:`DocumentError` listing every problem; ``OSError`` when the file cannot be read.
         """
         path = Path(path)
-        text = path.read_text(encoding="utf-8")
         try:
-            data = json.loads(text)
+            data = json.loads(path.read_text(encoding="utf-8"))
+        except UnicodeDecodeError as error:
+            raise DocumentError(f"document: {path} is not UTF-8 text (byte {error.start}); save it as UTF-8") from None
         except json.JSONDecodeError as error:
             raise DocumentError(f"document: {path} is not valid JSON: {error}") from None
         return cls.from_dict(
@@ -131,7 +132,7 @@ class Document:
         Both views share the front image's origin row and scale by default, so that a pixel row is an
         epipolar line in both. ``base_dir`` is the folder of the first image given as a path.
         """
-        views = {name: _view_of(image) for name, image in (("front", front), ("side", side))}
+        views = {name: _view_of(image, name) for name, image in (("front", front), ("side", side))}
         for name, view in views.items():
             view.origin = per_view(origin, name, "origin")
             view.pixels_per_unit = per_view(pixels_per_unit, name, "pixels_per_unit")
@@ -157,7 +158,7 @@ class Document:
         """
         from ..geometry.sheets import split_sheet
 
-        split = split_sheet(_view_of(image).pixels, **kw)
+        split = split_sheet(_view_of(image, "sheet").pixels, **kw)
         views = {
             "front": ViewSpec.from_array(split.front, split.origin_front, split.pixels_per_unit),
             "side": ViewSpec.from_array(split.side, split.origin_side, split.pixels_per_unit),
@@ -228,6 +229,27 @@ class Document:
         else:
             problems += self._parts_problems(strict=strict, cameras_ok=cameras_ok)
         problems += extra_problems(self.extra, DOCUMENT_KEYS, "", strict=strict, nested="views")
+        return problems
+
+    def image_problems(self, names=None) -> list[str]:
+        """The problems :meth:`validate` leaves to the images: each view's image must decode, and every point
+        of the parts ``names`` (default: all) must lie inside its view's image ([0, W] x [0, H]). Decodes the
+        images (cached). Call it on a valid document; each problem is ``"field.path: problem"``.
+        """
+        problems, sizes = [], {}
+        for name in VIEWS:
+            try:
+                sizes[name] = self.views[name].shape
+            except DocumentError as error:
+                problems += error.problems
+        wanted = None if names is None else set(names)
+        for i, part in enumerate(self.parts):
+            if wanted is None or part.name in wanted:
+                problems += [
+                    found
+                    for path, view, points in part.points_by_field(f"parts[{i}]")
+                    if view in sizes and (found := outside_problem(points, sizes[view], view, path))
+                ]
         return problems
 
     def _parts_problems(self, *, strict: bool, cameras_ok: bool) -> list[str]:
@@ -438,22 +460,36 @@ def _epipolar_problems(cameras: StereoPair, part: Part, path: str) -> list[str]:
     # a floating-point warning
     with np.errstate(over="ignore", invalid="ignore"):
         _, disagreement = cameras.triangulate(front, side)
+        side_rows = cameras.epipolar_row("front", front)
     name = json.dumps(part.name)
+    front_view, side_view = cameras.front, cameras.side
+    rows, scales = (front_view.origin[1], side_view.origin[1]), (front_view.pixels_per_unit, side_view.pixels_per_unit)
+    apart = rows[0] != rows[1] or scales[0] != scales[1]  # then a key point's row differs between the views
     return [
         f"{path}.alignment: key point {i} of part {name} is {disagreement[i]:.3g} pixels "
-        f"off its epipolar line (front y={show(front[i, 1])}, side y={show(side[i, 1])}); "
-        f"the views must agree within {show(EPIPOLAR_TOLERANCE_PX)} pixel"
+        f"off its epipolar line (front y={show(front[i, 1])}, side y={show(side[i, 1])}"
+        + (
+            f"; the front's epipolar line is side y={side_rows[i]:.4g}, as the views' origin rows are "
+            f"{show(rows[0])} and {show(rows[1])} and their pixels per unit {show(scales[0])} and {show(scales[1])}"
+            if apart
+            else ""
+        )
+        + f"); the views must agree within {show(EPIPOLAR_TOLERANCE_PX)} pixel"
         for i in np.flatnonzero(~(disagreement <= EPIPOLAR_TOLERANCE_PX + _ROUNDOFF))  # (NaN: off too)
     ]
 
 
 # -- helpers ------------------------------------------------------------------------------------------
-def _view_of(image) -> ViewSpec:
-    """A view (origin and scale still to set) of an image array or an image file path."""
+def _view_of(image, name: str) -> ViewSpec:
+    """A view (origin and scale still to set) of an image array or an image file path; ``name`` for errors."""
     if isinstance(image, np.ndarray):
-        return ViewSpec.from_array(image)
+        return ViewSpec.from_array(image, what=name)
+    if not isinstance(image, (str, os.PathLike)):
+        raise DocumentError(f"{name}: expected an image array or a path to an image file, got {type(image).__name__}")
     file = Path(image).absolute()
-    return ViewSpec(file.name, (0.0, 0.0), 1.0, base_dir=file.parent)
+    view = ViewSpec(file.name, (0.0, 0.0), 1.0, base_dir=file.parent)
+    view._name = name
+    return view
 
 
 def _format_json(value, depth: int = 0) -> str:
@@ -468,21 +504,34 @@ def _format_json(value, depth: int = 0) -> str:
 
 
 def _atomic_write(path: Path, data: bytes) -> None:
-    """Replace ``path`` with ``data`` so that a reader sees the old or the new file, never a partial one."""
-    temp = path.with_name(f".{path.name}.{secrets.token_hex(4)}.tmp")
-    fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    """Replace ``path`` with ``data`` so that a reader sees the old or the new file, never a partial one.
+
+    A symbolic link is followed (the file it names is replaced, the link kept). Raises ``OSError`` naming
+    ``path``, not the temporary file.
+    """
+    shown = str(path)
+    target = Path(os.path.realpath(path))
+    if target.is_dir():
+        raise IsADirectoryError(f"cannot save to {shown!r}: it is a folder")
+    if not target.parent.is_dir():
+        raise FileNotFoundError(f"cannot save to {shown!r}: the folder {str(target.parent)!r} does not exist")
+    temp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
     try:
-        with os.fdopen(fd, "wb") as file:
-            file.write(data)
-            file.flush()
-            os.fsync(file.fileno())
-        if path.exists():
-            os.chmod(temp, path.stat().st_mode & 0o7777)
-        os.replace(temp, path)
-    except BaseException:
-        temp.unlink(missing_ok=True)
-        raise
-    _fsync_folder(path.parent)
+        fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        try:
+            with os.fdopen(fd, "wb") as file:
+                file.write(data)
+                file.flush()
+                os.fsync(file.fileno())
+            if target.exists():
+                os.chmod(temp, target.stat().st_mode & 0o7777)
+            os.replace(temp, target)
+        except BaseException:
+            temp.unlink(missing_ok=True)
+            raise
+    except OSError as error:
+        raise type(error)(f"cannot save to {shown!r}: {error.strerror or error}") from None
+    _fsync_folder(target.parent)
 
 
 def _fsync_folder(folder: Path) -> None:

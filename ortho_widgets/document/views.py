@@ -57,7 +57,9 @@ class ViewSpec:
             self.base_dir = Path(self.base_dir)
 
     @classmethod
-    def from_array(cls, array, origin=None, pixels_per_unit=None, *, flip: bool = False) -> ViewSpec:
+    def from_array(
+        cls, array, origin=None, pixels_per_unit=None, *, flip: bool = False, what: str = "array"
+    ) -> ViewSpec:
         """A view of an in-memory image (``image`` is None; saving embeds it as a PNG data: URI).
 
         Parameters
@@ -65,9 +67,10 @@ class ViewSpec:
         array : (H, W) gray or (H, W, 3) RGB or (H, W, 4) RGBA image, uint8 (see :func:`images.to_rgb`)
         origin : (2,) float; default ``(W / 2, H / 2)``, the image centre
         pixels_per_unit : float; default ``H / 2``, so the image spans Y in [-1, 1]
+        what : names the image in errors
         """
         view = cls(None, (0.0, 0.0), 1.0, flip)
-        view._pixels = images.to_rgb(array, "array")
+        view._pixels = images.to_rgb(array, what)
         height, width = view._pixels.shape[:2]
         view.origin = (width / 2.0, height / 2.0) if origin is None else origin
         view.pixels_per_unit = height / 2.0 if pixels_per_unit is None else pixels_per_unit

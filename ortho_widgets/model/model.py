@@ -24,7 +24,7 @@ from traitlets import Bool, Dict, Enum, Float, HasTraits, Instance, Int, List, T
 
 from ..config import Resolution
 from ..document import Document, DocumentError, Part, ViewSpec
-from ..document._fields import per_view
+from ..document._fields import as_points, outside_problem, per_view
 from ..geometry.cameras import VIEW_NAMES
 from ..reconstruct import Reconstruction, concatenate, edge_field, reconstruct
 from ..refinement.contacts import readers_in_views as read_changes
@@ -98,8 +98,9 @@ class Model(HasTraits):
 
     Every action applies and re-runs the touched parts synchronously, or is rejected with :attr:`error`
     set and nothing changed; inside :meth:`hold` actions apply to :attr:`document` at once and the meshes
-    follow once, when the outermost ``hold`` ends. Raises :class:`DocumentError` for an invalid document;
-    a document whose reconstruction fails raises that failure (there is no earlier mesh to keep).
+    follow once, when the outermost ``hold`` ends. Raises :class:`DocumentError` for an invalid document or
+    one with a point outside its image; a document whose reconstruction fails raises that failure (there is
+    no earlier mesh to keep).
     """
 
     #: (Document) the current document; never edited in place: each change publishes a new object whose
@@ -166,6 +167,9 @@ class Model(HasTraits):
         self._view_warnings: list[str] = []
         own = doc.copy()
         edits.freeze(own)
+        outside = _first_outside(own, own.part_names)
+        if outside:
+            raise DocumentError(outside)
         start = time.perf_counter()
         meshes, geometry, warnings, timings = self._reconstruct(own, set(own.part_names), None)
         self._settled = own
@@ -177,10 +181,12 @@ class Model(HasTraits):
         """A model with no parts, from two drawings (arrays or image paths).
 
         ``origin`` and ``pixels_per_unit`` as :meth:`Document.from_images` (one value for both views or a
-        ``{"front": ..., "side": ...}`` mapping); ``flip`` for the side view; ``options`` go to :class:`Model`.
+        ``{"front": ..., "side": ...}`` mapping); ``flip`` (True or False) for the side view; ``options`` go to
+        :class:`Model`. Raises :class:`DocumentError` naming ``views.side.flip`` for a flip that is not a bool.
         """
         doc = Document.from_images(front, side, origin=origin, pixels_per_unit=pixels_per_unit)
-        doc.views["side"].flip = bool(flip)
+        doc.views["side"].flip = flip
+        doc.views["side"].__post_init__()  # a numpy bool becomes a bool; anything else fails validation
         return cls(doc, **options)
 
     @classmethod
@@ -191,9 +197,12 @@ class Model(HasTraits):
         return cls(sample_document(), **options)
 
     @classmethod
-    def load(cls, path, **options) -> Model:
-        """A model of the document file ``path`` (:meth:`Document.load`); ``options`` go to :class:`Model`."""
-        return cls(Document.load(path), **options)
+    def load(cls, path, *, allow_outside: bool = False, **options) -> Model:
+        """A model of the document file ``path`` (:meth:`Document.load`); ``options`` go to :class:`Model`.
+
+        ``allow_outside`` accepts image paths that leave the file's folder (``..``, absolute).
+        """
+        return cls(Document.load(path, allow_outside=allow_outside), **options)
 
     def save(self, path) -> None:
         """Write the document to ``path`` atomically (:meth:`Document.save`); the history is not saved."""
@@ -539,7 +548,8 @@ class Model(HasTraits):
         Inside, each action is checked and applied to :attr:`document` at once (the canvases can follow);
         the meshes, :attr:`revision` and the history change once, when the outermost ``hold`` ends. If that
         final reconstruction fails, the document returns to what it was before the hold and :attr:`error`
-        says why. Holds nest; undo and redo are not allowed inside one. If the block raises, what it
+        says why; otherwise :attr:`error` keeps what the last action inside said (a rejection outlives the
+        hold). Holds nest; undo and redo are not allowed inside one. If the block raises, what it
         applied is still settled (nothing the user did is lost) and the exception propagates.
         """
         if not self._holding:
@@ -552,7 +562,8 @@ class Model(HasTraits):
             if not self._holding and self.document is not self._settled:
                 labels = list(dict.fromkeys(self._held_labels))
                 label = labels[0] if len(labels) == 1 else f"{len(self._held_labels)} edits"
-                self._settle(self.document, label, time.perf_counter(), partial(self._history.record, label=label))
+                commit = partial(self._history.record, label=label)
+                self._settle(self.document, label, time.perf_counter(), commit, error=self.error)
 
     # -- internals: applying changes -----------------------------------------------------------------
     def _apply(self, label: str, build, *, select=False) -> bool:
@@ -579,7 +590,8 @@ class Model(HasTraits):
         return self._settle(target, label, time.perf_counter(), step)
 
     def _check(self, old, new) -> None:
-        """Raise :class:`Rejected` with the document's problems in what ``new`` changed."""
+        """Raise :class:`Rejected` with the document's problems in what ``new`` changed, or its first point
+        outside its image there (a new image may be smaller)."""
         changed, _ = edits.changed_parts(old, new)
         if len(changed) == len(new.parts) or old.views is not new.views:
             problems = new.validate(allow_outside=True)
@@ -591,11 +603,15 @@ class Model(HasTraits):
         if problems:
             more = f" (and {len(problems) - MAX_PROBLEMS} more)" if len(problems) > MAX_PROBLEMS else ""
             raise Rejected("; ".join(problems[:MAX_PROBLEMS]) + more)
+        outside = _first_outside(new, changed)
+        if outside:
+            raise Rejected(outside)
 
-    def _settle(self, new, label: str, start: float, commit, select=False) -> bool:
+    def _settle(self, new, label: str, start: float, commit, select=False, error: str = "") -> bool:
         """Reconstruct what ``new`` changed since the settled document and publish it; False if that failed.
 
-        ``commit(base)`` updates the history with the document ``base`` the change leaves, before publishing.
+        ``commit(base)`` updates the history with the document ``base`` the change leaves, before publishing;
+        ``error`` is what :attr:`error` then says (a rejection inside a hold outlives it).
         """
         base = self._settled
         changed, removed = edits.changed_parts(base, new)
@@ -639,7 +655,7 @@ class Model(HasTraits):
         parts = {name: self.parts[name] if name in same else parts[name] for name in names}
         kept = {name for name in same if _same_values(geometry[name], self.geometry[name])}
         geometry = {name: self.geometry[name] if name in kept else geometry[name] for name in names}
-        self._publish(new, parts, geometry, warnings, timings, start, run=run, select=select)
+        self._publish(new, parts, geometry, warnings, timings, start, run=run, select=select, error=error)
         return True
 
     @staticmethod
@@ -679,11 +695,13 @@ class Model(HasTraits):
         if not names:
             return {}, {}, [], {}
         ordered = [name for name in doc.part_names if name in names]
-        result = reconstruct(doc, parts=ordered, context=context, **self._options)
+        result = reconstruct(doc, parts=ordered, context=context, check=False, **self._options)
         return result.parts, result.geometry, [(ordered, message) for message in result.warnings], result.timings
 
-    def _publish(self, doc, parts, geometry, warnings, timings, start, *, run=None, select=False, count=True) -> None:
-        """Set every trait of a settled change, then notify (each trait once)."""
+    def _publish(
+        self, doc, parts, geometry, warnings, timings, start, *, run=None, select=False, count=True, error: str = ""
+    ) -> None:
+        """Set every trait of a settled change (:attr:`error` to ``error``), then notify (each trait once)."""
         names = doc.part_names
         run = set(names) if run is None else run
         self._file_warnings(warnings, run)
@@ -691,12 +709,11 @@ class Model(HasTraits):
         mesh = concatenate(list(parts.values()))
         elapsed = (time.perf_counter() - start) * 1e3
         with self.hold_trait_notifications():
-            self._publish_document(doc, select)
+            self._publish_document(doc, select, error)
             self.set_trait("parts", parts)
             self.set_trait("geometry", geometry)
             self.set_trait("mesh", mesh)
             self.set_trait("warnings", list(dict.fromkeys(self._view_warnings + listed)))
-            self.set_trait("error", "")
             self.set_trait("last_update_ms", elapsed)
             self.set_trait("timings", {**timings, "model": elapsed - timings.get("total", 0.0)})
             self.set_trait("rerun", [name for name in names if name in run])
@@ -705,11 +722,11 @@ class Model(HasTraits):
             self.set_trait("can_undo", self._history.undo_target() is not None)
             self.set_trait("can_redo", self._history.redo_target() is not None)
 
-    def _publish_document(self, doc, select) -> None:
-        """Show ``doc`` (settled or held) and keep the selection valid in it."""
+    def _publish_document(self, doc, select, error: str = "") -> None:
+        """Show ``doc`` (settled or held) with :attr:`error` ``error`` and keep the selection valid in it."""
         with self.hold_trait_notifications():
             self.set_trait("document", doc)
-            self.set_trait("error", "")
+            self.set_trait("error", error)
             names = set(doc.part_names)
             if select is not False:
                 self.selection = select if select in names else None
@@ -779,10 +796,13 @@ class Model(HasTraits):
     # -- internals: checks ----------------------------------------------------------------------------
     def _points(self, doc, view: str, points, what: str, *, minimum: int) -> np.ndarray:
         """(n, 2) read-only float64 pixels inside ``view``'s image, or :class:`Rejected` naming ``what``."""
-        try:
-            array = np.array(points, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise Rejected(f"{what}: expected (n, 2) pixel points [[x, y], ...], got {points!r:.60}") from None
+        numbers = as_points(points)  # strings and booleans stay as they are
+        if not isinstance(numbers, np.ndarray) or numbers.dtype != np.float64:
+            raise Rejected(
+                f"{what}: expected (n, 2) pixel points [[x, y], ...] of numbers (not strings or booleans), "
+                f"got {points!r:.60}"
+            )
+        array = np.array(numbers)
         if array.ndim != 2 or array.shape[1] != 2:
             raise Rejected(f"{what}: expected (n, 2) pixel points [[x, y], ...], got shape {array.shape}")
         if len(array) < minimum:
@@ -790,14 +810,9 @@ class Model(HasTraits):
         bad = np.flatnonzero(~np.isfinite(array).all(axis=1))
         if bad.size:
             raise Rejected(f"{what}: point {bad[0]} is {array[bad[0]].tolist()}, not finite numbers")
-        height, width = doc.views[view].shape
-        outside = np.flatnonzero((array[:, 0] < 0) | (array[:, 0] > width) | (array[:, 1] < 0) | (array[:, 1] > height))
-        if outside.size:
-            x, y = array[outside[0]]
-            raise Rejected(
-                f"{what}: point {outside[0]} ({x:.1f}, {y:.1f}) lies outside the {view} image "
-                f"({width} x {height} pixels)"
-            )
+        outside = outside_problem(array, doc.views[view].shape, view, what)
+        if outside:
+            raise Rejected(outside)
         array.setflags(write=False)
         return array
 
@@ -836,6 +851,13 @@ def _index(index, count: int, what: str) -> int:
     if not -count <= index < count:
         raise IndexError(f"{what}: {index} is out of range for {count} points")
     return int(index) % count
+
+
+def _first_outside(doc, names) -> str | None:
+    """The problem of the first point of the parts ``names`` of ``doc`` (key points, then strokes) outside
+    its image; None if every point is inside."""
+    problems = doc.image_problems(names)
+    return problems[0] if problems else None
 
 
 def _reindex(problem: str, index: dict) -> str:

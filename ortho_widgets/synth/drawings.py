@@ -65,7 +65,7 @@ class Drawings:
         return self.front if view == "front" else self.side
 
     def document_dict(self, *, image_paths: dict | None = None) -> dict:
-        """A version-1 document (``spec/document-v1.md``) with both views filled in and no parts.
+        """A version-1 document (``docs/document-v1.md``) with both views filled in and no parts.
 
         Parameters
         ----------
