@@ -363,6 +363,11 @@ def _three_parts(data):
             _set("parts.0.additions.0.points", [[True, False], [3, 4]]),
             "parts[0].additions[0].points: expected a list of [x, y] number pairs, got [[true, false], [3, 4]]",
         ),
+        (
+            _set("parts.0.alignment.side", [[np.True_, 300.0], [252.0, 220.0], [250.0, 140.0]]),
+            "parts[0].alignment.side: expected a list of [x, y] number pairs, got [[true, 300], [252, 220], "
+            "[250, 140]]",
+        ),
         (_set("note", float("nan")), "note: NaN is not a JSON number (JSON has no NaN or Infinity)"),
         (
             _set("parts.0.alignment.tool", {"scale": [1, float("-inf")]}),
@@ -790,6 +795,17 @@ def test_from_images_names_the_view_in_its_errors(tmp_path):
         Document.from_images(np.zeros((4, 4, 2), np.uint8), tmp_path / "front.png")
     with pytest.raises(DocumentError, match="^side: expected an image array or a path to an image file, got NoneType"):
         Document.from_images(tmp_path / "front.png", None)
+
+
+def test_from_images_takes_anything_with_the_array_interface_such_as_a_pil_image():
+    class Picture:  # what PIL.Image.Image offers numpy
+        def __init__(self, rgb):
+            self.__array_interface__ = rgb.__array_interface__
+            self._rgb = rgb
+
+    rgb = drawing()
+    doc = Document.from_images(Picture(rgb), rgb)
+    assert np.array_equal(doc.views["front"].pixels, rgb)
 
 
 def test_load_reports_invalid_json(tmp_path):

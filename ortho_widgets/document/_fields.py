@@ -43,7 +43,7 @@ def _holds_bool(value) -> bool:
     if not isinstance(value, (list, tuple)):
         return False
     rows = (v if isinstance(v, (list, tuple)) else (v,) for v in value)
-    return any(isinstance(w, bool) for row in rows for w in row)
+    return any(isinstance(w, (bool, np.bool_)) for row in rows for w in row)
 
 
 def json_problem(value, path: str) -> str | None:

@@ -482,8 +482,8 @@ def _epipolar_problems(cameras: StereoPair, part: Part, path: str) -> list[str]:
 # -- helpers ------------------------------------------------------------------------------------------
 def _view_of(image, name: str) -> ViewSpec:
     """A view (origin and scale still to set) of an image array or an image file path; ``name`` for errors."""
-    if isinstance(image, np.ndarray):
-        return ViewSpec.from_array(image, what=name)
+    if isinstance(image, np.ndarray) or hasattr(image, "__array_interface__"):  # also a PIL image
+        return ViewSpec.from_array(np.asarray(image), what=name)
     if not isinstance(image, (str, os.PathLike)):
         raise DocumentError(f"{name}: expected an image array or a path to an image file, got {type(image).__name__}")
     file = Path(image).absolute()
