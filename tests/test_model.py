@@ -323,6 +323,31 @@ def test_relocate_keeps_rows_and_the_offset_from_the_skeleton(model):
     np.testing.assert_allclose(model.stroke(stroke).points[:, 0], front_x - 9.0, atol=1e-6)
 
 
+def test_relocate_there_and_back_restores_the_stroke_exactly(model):
+    # the arm runs diagonally in front and straight down in side: the mapping alone comes back 0.7 px off
+    points = np.array([[64.0, 66.0], [50.0, 90.0]])
+    part, cameras = model.document.part("arm_r"), model.document.cameras
+    drift = edits.relocate_points(edits.relocate_points(points, "front", part, cameras), "side", part, cameras)
+    assert np.abs(drift - points).max() > 0.5
+    stroke = model.add_stroke("arm_r", "addition", "front", points)
+    added = model.document
+    assert model.relocate(stroke) and model.stroke(stroke).view == "side"
+    assert model.relocate(stroke) and model.document == added
+    assert model.relocate(stroke) and model.relocate(stroke)  # again and again: the same two places
+    assert model.document == added
+    assert model.relocate(stroke)
+    moved = model.stroke(stroke).points
+    assert model.move_stroke_point(stroke, 0, (moved[0, 0] + 1.0, moved[0, 1]))  # edited there: mapped afresh
+    assert model.relocate(stroke) and model.stroke(stroke).view == "front"
+    assert not np.array_equal(model.stroke(stroke).points, points)
+
+
+def test_renaming_a_part_to_its_own_name_does_nothing(model):
+    before, revision = model.document, model.revision
+    assert model.rename_part("head", "head") == "head"
+    assert model.document is before and model.revision == revision and model.error == ""
+
+
 # -- views ----------------------------------------------------------------------------------------
 def test_set_images_rebuilds_every_part_and_undoes_exactly(model, fatter):
     before, meshes, radius = model.document, dict(model.parts), model.geometry["torso"].radii.mean()

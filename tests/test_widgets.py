@@ -82,6 +82,8 @@ def test_keys_of_the_paper_and_their_tooltips():
     assert action_for("b") == "addition" and action_for("B", shift=True) == "addition" and action_for("e") == "erosion"
     assert action_for("Delete") == "delete" and action_for("Enter") == "finish"
     assert action_for("z", ctrl=True) == "undo" and action_for("b", ctrl=True) is None
+    # Caps Lock: upper-case letters without Shift act as the lower-case ones
+    assert action_for("Z") == "undo" and action_for("Z", ctrl=True) == "undo" and action_for("B") == "addition"
     assert action_for("q") is None and action_for("") is None
     assert ACTIONS["redo"].tooltip == "Redo (Y or Shift+Z)"
     assert "(B)" in ACTIONS["addition"].tooltip and "(E)" in ACTIONS["erosion"].tooltip
@@ -140,10 +142,14 @@ def test_a_stroke_with_one_point_does_not_end(pair, model):
     click(front, 100.0, 120.0)
     key(front, "Enter")
     assert front.state.pending is not None and "at least 2 points" in front.state.message
+    click(front, 110.0, 120.0)
     key(front, "z")  # while drawing, Z takes back the last point
-    assert front.state.pending.points == ()
-    key(front, "Escape")
+    assert front.state.pending.points == ((100.0, 120.0),)
+    key(front, "z")  # and with the last one the stroke
     assert front.state.pending is None
+    model.select("head")
+    key(front, "Delete")  # so Delete acts on the selection again
+    assert "head" not in model.document.part_names
 
 
 def test_b_and_e_switch_tools_and_draw_strokes_of_the_selected_part(pair, model):
@@ -717,3 +723,96 @@ def test_studio_of_the_bundled_sample():
     app = studio()
     assert app.model.document.part_names == sample_document().part_names
     assert isinstance(app.model.document, Document)
+
+
+# -- what the audit of the studio found ------------------------------------------------------------------------
+def test_a_new_action_drops_the_last_notice_and_error(studio, model):
+    front = studio.front
+    key(front, "x")  # the eraser, on paper
+    click(front, 5.0, 5.0)
+    assert "no stroke under the cursor" in studio.status.value
+    assert not model.rename_part("head", "torso") and "error:" in studio.status.value
+    key(front, "v")
+    assert "no stroke" not in studio.status.value and "error:" not in studio.status.value
+    assert not model.rename_part("head", "torso")  # the same rejection again shows again
+    assert "already called" in studio.status.value
+
+
+def test_a_failed_load_names_the_file_and_replaces_an_earlier_notice(studio, model, tmp_path):
+    assert studio.save() and "saved" in studio.status.value
+    data = Path(studio.path.value).read_text().replace('"torso"', '"head"', 1)  # two parts called head
+    Path(studio.path.value).write_text(data)
+    assert not studio.load()
+    assert "saved" not in studio.status.value and "load:" in studio.status.value
+
+
+def test_escape_cancels_a_drag_without_an_undo_step(pair, model):
+    front, _ = pair
+    before, steps = model.document, model.can_undo
+    key(front, "v")  # the edit tool
+    front.handle_event({"event": "mouse_down", "x": TORSO_1[0], "y": TORSO_1[1]})
+    front.handle_event({"event": "mouse_move", "x": TORSO_1[0] + 30.0, "y": TORSO_1[1]})
+    assert model.document is not before  # the vertex follows the pointer during the drag
+    key(front, "Escape")
+    front.handle_event({"event": "mouse_up", "x": TORSO_1[0] + 30.0, "y": TORSO_1[1]})
+    assert model.document is before and model.can_undo == steps
+    model.select("arm_r")
+    front.perform("edge")
+    front.handle_event({"event": "mouse_down", "x": 200.0, "y": 200.0})
+    front.handle_event({"event": "mouse_move", "x": 190.0, "y": 230.0})
+    key(front, "Escape")
+    front.handle_event({"event": "mouse_up", "x": 180.0, "y": 260.0})
+    assert model.strokes("arm_r") == [] and model.document is before
+
+
+def test_strokes_are_picked_by_the_curve_they_are_drawn_as(pair, model):
+    front, _ = pair
+    stroke = model.add_stroke("torso", "addition", "front", [[200.0, 200.0], [260.0, 210.0], [200.0, 320.0]])
+    front.state.render_mode = "curves"
+    curve = front._line(model.stroke(stroke).points)
+    segments = model.stroke(stroke).points
+    far = max(curve, key=lambda p: min(np.hypot(*(p - q)) for q in np.linspace(segments[1], segments[2], 200)))
+    assert min(np.hypot(*(far - q)) for q in np.linspace(segments[1], segments[2], 200)) > 2 * THEME.pick_radius
+    key(front, "x")
+    click(front, *front.to_canvas(*far))
+    assert model.strokes("torso") == []
+
+
+def test_a_click_off_the_drawing_is_ignored_with_a_notice(pair, model):
+    front, _ = pair
+    key(front, "-")
+    key(front, "-")
+    cx, cy = front.to_canvas(-150.0, -150.0)
+    click(front, cx, cy)
+    assert front.state.pending is None and "off the front drawing (560 x 560 pixels)" in front.state.message
+    cx, cy = front.to_canvas(-1.0, 100.0)  # just outside the border: on it
+    click(front, cx, cy)
+    assert front.state.pending.points == ((0.0, pytest.approx(100.0)),)
+
+
+def test_export_without_parts_says_so(studio, model):
+    with model.hold():
+        for name in list(model.document.part_names):
+            model.remove_part(name)
+    studio._offer_download()
+    assert studio.download.value == "" and "no parts to export" in studio.status.value
+    with pytest.raises(ValueError, match="export: the model has no parts"):
+        studio.export("glb")
+
+
+def test_the_preview_is_framed_again_when_the_views_change(studio, model):
+    distance = studio.preview.camera.position[2]
+    scale = model.document.views["front"].pixels_per_unit
+    assert model.set_calibration(pixels_per_unit=scale / 10)  # ten times taller in world units
+    assert studio.preview.camera.position[2] == pytest.approx(10 * distance, rel=0.05)
+
+
+def test_fit_reaches_every_shown_canvas_and_toolbar_actions_a_shown_one(studio):
+    key(studio.front, "+")
+    key(studio.side, "+")
+    studio.perform("zoom_reset")
+    assert studio.front.zoom == studio.side.zoom == pytest.approx(1.0, rel=0.01)
+    studio.side.canvas._handle_custom_msg({"event": "mouse_down", "x": 5.0, "y": 5.0}, [])
+    key(studio.front, "1")  # V1: the side canvas is hidden
+    studio.perform("zoom_in")
+    assert studio.front.zoom > 1.0

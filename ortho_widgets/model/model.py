@@ -165,6 +165,8 @@ class Model(HasTraits):
         self._held_labels: list[str] = []
         self._part_warnings: dict[str, list] = {}
         self._view_warnings: list[str] = []
+        #: stroke id -> (view, points) it was relocated to, and the points it came from
+        self._relocations: dict[str, tuple[str, np.ndarray, np.ndarray]] = {}
         own = doc.copy()
         edits.freeze(own)
         outside = _first_outside(own, own.part_names)
@@ -351,6 +353,9 @@ class Model(HasTraits):
         Returns ``new`` (selected if ``old`` was), or None when rejected.
         """
 
+        if new == old and old in self.document.part_names:
+            return new  # already its name: nothing to do
+
         def build(doc):
             part = doc.part(old)
             self._check_new_name(new, doc)
@@ -435,17 +440,28 @@ class Model(HasTraits):
         """Move stroke ``stroke_id`` to the other view (front <-> side), keeping its id.
 
         Rows are kept (epipolar rows); each point keeps its horizontal offset from the part's skeleton
-        (:func:`~ortho_widgets.model.edits.relocate_points`). Returns True, or False when rejected.
+        (:func:`~ortho_widgets.model.edits.relocate_points`). Relocating a stroke back, unchanged since it was
+        relocated, returns it exactly to the points it had (the mapping alone is not its own inverse where
+        the skeleton turns differently in the two views). Returns True, or False when rejected.
         """
+        moved = {}
 
         def build(doc):
             part, key, position, stroke = self._find(doc, stroke_id)
             other = edits.other(stroke.view)
-            points = edits.relocate_points(stroke.points, stroke.view, part, doc.cameras)
-            points = self._points(doc, other, points, f"the relocated stroke in the {other} view", minimum=2)
+            there = self._relocations.get(stroke_id)
+            if there is not None and there[0] == stroke.view and np.array_equal(there[1], stroke.points):
+                points = there[2]
+            else:
+                points = edits.relocate_points(stroke.points, stroke.view, part, doc.cameras)
+                points = self._points(doc, other, points, f"the relocated stroke in the {other} view", minimum=2)
+            moved.update(view=other, points=points, before=stroke.points)
             return self._with_stroke(doc, part, key, position, stroke_id, edits.stroke_with(stroke, other, points))
 
-        return self._apply(f"relocate stroke {stroke_id}", build)
+        if not self._apply(f"relocate stroke {stroke_id}", build):
+            return False
+        self._relocations[stroke_id] = (moved["view"], moved["points"], moved["before"])
+        return True
 
     # -- views --------------------------------------------------------------------------------------
     def set_images(self, front=None, side=None) -> bool:
@@ -564,6 +580,17 @@ class Model(HasTraits):
                 label = labels[0] if len(labels) == 1 else f"{len(self._held_labels)} edits"
                 commit = partial(self._history.record, label=label)
                 self._settle(self.document, label, time.perf_counter(), commit, error=self.error)
+
+    def discard_held(self) -> None:
+        """Inside :meth:`hold`: drop what the actions inside applied so far, so that the hold ends with no
+        change and no undo step (a drag cancelled with Escape). Outside a hold it does nothing."""
+        if self._holding and self.document is not self._settled:
+            self._held_labels = []
+            self._publish_document(self._settled, False, self.error)
+
+    def dismiss_error(self) -> None:
+        """Clear :attr:`error` once a view has shown it and the user starts something new."""
+        self.set_trait("error", "")
 
     # -- internals: applying changes -----------------------------------------------------------------
     def _apply(self, label: str, build, *, select=False) -> bool:

@@ -173,6 +173,8 @@ class ViewCanvas(VBox):
             self._deferred = set()
         try:
             if event in ("mouse_down", "mouse_move", "mouse_up", "mouse_out"):
+                if event == "mouse_down":
+                    self.begin_action()
                 getattr(self, f"_{event}")(float(content["x"]), float(content["y"]))
             elif event == "mouse_wheel":
                 self._wheel(float(content.get("y", 0.0)))
@@ -197,9 +199,19 @@ class ViewCanvas(VBox):
         self._action_callbacks.register_callback(callback, remove=remove)
 
     # -- actions --------------------------------------------------------------------------------------
+    def begin_action(self) -> None:
+        """A new user action starts: the notice and the error the last one left are dropped from the status."""
+        self.state.message = ""
+        if self.model.error:
+            self.model.dismiss_error()
+
     def perform(self, action: str) -> None:
         """Do ``action`` (a name of :data:`ortho_widgets.widgets.keys.ACTIONS`), from a key or a button."""
         model, state = self.model, self.state
+        self.begin_action()
+        if action == "cancel" and self._drag is not None:
+            self._cancel_drag()
+            return
         if self._drag is not None and not action.startswith(("zoom_", "pan_")):
             self._release()  # an action during a drag ends the drag first (undo cannot run inside its hold)
         if action in TOOLS:
@@ -211,7 +223,8 @@ class ViewCanvas(VBox):
                 model.tool = action
         elif action == "undo":
             if state.pending is not None and state.pending.points:
-                state.pending = state.pending.dropping_last()
+                fewer = state.pending.dropping_last()
+                state.pending = fewer if fewer.points else None
             else:
                 model.undo()
         elif action == "redo":
@@ -292,6 +305,13 @@ class ViewCanvas(VBox):
         self._last_canvas_xy = (cx, cy)
         self.state.cursor = (self.view, x, y)
         tool = self.model.tool
+        if not self.state.pan and tool in CLICK_TOOLS + DRAG_TOOLS and not self._near_image(x, y):
+            height, width = self._image_shape()
+            self.state.message = (
+                f"{tool}: ({x:.0f}, {y:.0f}) is off the {self.view} drawing ({width} x {height} pixels); "
+                "click on the drawing"
+            )
+            return
         if self.state.pan:
             self._drag = _Drag("pan", (cx, cy), self.offset)
         elif tool in CLICK_TOOLS:
@@ -344,6 +364,14 @@ class ViewCanvas(VBox):
             else:
                 self.model.add_stroke(self.model.selection, self.model.tool, self.view, np.array(drag.points))
         elif drag.hold is not None:
+            drag.hold.__exit__(None, None, None)
+        self.request("overlay")
+
+    def _cancel_drag(self) -> None:
+        """Escape during a drag: a mark is dropped, a moved vertex goes back (no undo step)."""
+        drag, self._drag = self._drag, None
+        if drag.hold is not None:
+            self.model.discard_held()
             drag.hold.__exit__(None, None, None)
         self.request("overlay")
 
@@ -430,7 +458,10 @@ class ViewCanvas(VBox):
         """("alignment", part name) or (kind, stroke id) of the nearest visible stroke within the pick radius."""
         best, best_d = None, self.theme.pick_radius / self.zoom
         candidates = [(("alignment", name), self._alignment_line(name)) for name in self._visible_parts()]
-        candidates += [((ref.kind, ref.id), ref.points) for ref in self._visible_strokes()]
+        candidates += [  # as drawn: marks as their brush's points, other strokes as segments or curves
+            ((ref.kind, ref.id), ref.points if ref.width is not None else self._line(ref.points))
+            for ref in self._visible_strokes()
+        ]
         for key, line in candidates:
             distance = _distance_to_polyline(np.array([x, y]), line)
             if distance <= best_d:
@@ -473,6 +504,12 @@ class ViewCanvas(VBox):
 
     def _image_shape(self) -> tuple[int, int]:
         return self.model.document.views[self.view].shape
+
+    def _near_image(self, x: float, y: float) -> bool:
+        """True when image point (x, y) lies on the image or within the pick radius of its border."""
+        height, width = self._image_shape()
+        reach = self.theme.pick_radius / self.zoom
+        return -reach <= x <= width + reach and -reach <= y <= height + reach
 
     def _inside(self, x: float, y: float) -> tuple[float, float]:
         """The point clamped into the image (the model refuses points outside it)."""

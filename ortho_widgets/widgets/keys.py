@@ -93,9 +93,10 @@ ACTIONS = {
 
 
 def _chord(key: str, shift: bool) -> str:
-    """The table's spelling of a key press: letters lower case, ``Shift+`` only where it changes the action."""
+    """The table's spelling of a key press: letters lower case, ``Shift+`` from the Shift flag alone (with Caps
+    Lock on, the browser sends "Z" without Shift, which is still undo)."""
     if len(key) == 1 and key.isalpha():
-        return f"Shift+{key.lower()}" if shift or key.isupper() else key
+        return f"Shift+{key.lower()}" if shift else key.lower()
     return key
 
 

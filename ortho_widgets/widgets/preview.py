@@ -88,7 +88,8 @@ class Preview3D(VBox):
             self.selected_only = state.selected_only
             state.observe(lambda change: setattr(self, "selected_only", change["new"]), names="selected_only")
         if model is not None:
-            model.observe(lambda change: self.show(change["new"]), names="parts")
+            self._views = tuple(model.document.views.values())
+            model.observe(self._parts_changed, names="parts")
             model.observe(lambda change: setattr(self, "selected", change["new"]), names="selection")
             self.selected = model.selection
             self.show(model.parts)
@@ -133,6 +134,14 @@ class Preview3D(VBox):
             self._highlight()
         if not self._fitted and parts:
             self.fit()
+
+    def _parts_changed(self, change) -> None:
+        """New meshes: shown; framed again when the views changed (a calibration, new drawings, a loaded file),
+        as the character may now be elsewhere or another size."""
+        views = tuple(self.model.document.views.values())
+        if any(new is not old for new, old in zip(views, self._views, strict=True)):
+            self._views, self._fitted = views, False
+        self.show(change["new"])
 
     def fit(self) -> None:
         """Centre the parts on the origin and put the camera in front of them (on +Z, looking down -Z), far

@@ -61,7 +61,7 @@ class Studio(VBox):
         self._active = self.front
         for canvas in self.canvases.values():
             canvas.on_action(self.perform)
-            canvas.canvas.on_msg(lambda _, content, buffers, canvas=canvas: setattr(self, "_active", canvas))
+            canvas.canvas.on_msg(lambda _, content, buffers, canvas=canvas: self._used(canvas, content))
         self.toolbar = Toolbar(model, self.state, self.perform, preview=self.preview)
         self.status = HTML()
         self.path = Text(value=str(path), description="File", layout=Layout(width="320px"))
@@ -82,13 +82,25 @@ class Studio(VBox):
 
     # -- actions --------------------------------------------------------------------------------------
     def perform(self, action: str) -> None:
-        """Do ``action`` (:data:`ortho_widgets.widgets.keys.ACTIONS`): files here, the rest on the active canvas."""
-        if action == "save":
-            self.save()
-        elif action == "load":
-            self.load()
+        """Do ``action`` (:data:`ortho_widgets.widgets.keys.ACTIONS`): files here, Fit on every shown canvas,
+        the rest on the active canvas (the one last used, or a shown one)."""
+        if action in ("save", "load"):
+            self._active.begin_action()
+            getattr(self, action)()
+        elif action == "zoom_reset":
+            for canvas in self._shown_canvases() or [self._active]:
+                canvas.perform(action)
         else:
             self._active.perform(action)
+
+    def _used(self, canvas, content) -> None:
+        """The canvas the user clicked, scrolled or typed on gets the toolbar's actions (a pointer passing
+        over one does not)."""
+        if isinstance(content, dict) and content.get("event") in ("mouse_down", "mouse_wheel", "key_down"):
+            self._active = canvas
+
+    def _shown_canvases(self) -> list:
+        return [canvas for canvas in self.canvases.values() if canvas.layout.display != "none"]
 
     def save(self) -> bool:
         """Write the document to :attr:`path`; False (and the status says why) when it cannot be written."""
@@ -112,12 +124,15 @@ class Studio(VBox):
         if self.model.set_document(doc):
             self.state.message = f"loaded {path}"
             return True
+        self.state.message = f"load: {path} was not loaded (see the error above)"
         return False
 
     def export(self, file_type: str = "glb") -> bytes:
         """The current mesh as ``"glb"`` or ``"obj"`` (one object per part) or ``"stl"`` (one shell per part)."""
         if file_type not in EXPORTS:
             raise ValueError(f"file_type: expected one of {', '.join(EXPORTS)}, got {file_type!r}")
+        if not self.model.parts:
+            raise ValueError("export: the model has no parts")
         if file_type == "stl":
             return self.model.mesh.export(file_type="stl")
         scene = trimesh.Scene()
@@ -205,6 +220,7 @@ class Studio(VBox):
             self._syncing = False
 
     def _rename(self) -> None:
+        self._active.begin_action()
         name = self.new_name.value.strip()
         if self.model.selection is None or not name:
             self.state.message = "rename: select a part and type its new name"
@@ -214,6 +230,7 @@ class Studio(VBox):
     def _upload(self, view: str, files) -> None:
         if not files:
             return
+        self._active.begin_action()
         item = files[0]
         try:
             pixels = decode(bytes(item["content"]), f"{view} upload {item.get('name', '')!r}")
@@ -241,6 +258,7 @@ class Studio(VBox):
 
     def _calibrate(self) -> None:
         """Apply the boxes; a box the user left as shown keeps the document's full-precision value."""
+        self._active.begin_action()
         c = self.calibration
         value = {
             key: full if c[key].value == round(float(full), CALIBRATION_DECIMALS) else c[key].value
@@ -254,6 +272,11 @@ class Studio(VBox):
         )
 
     def _offer_download(self) -> None:
+        self._active.begin_action()
+        if not self.model.parts:
+            self.download.value = ""
+            self.state.message = "export: there are no parts to export yet"
+            return
         file_type = self.export_format.value
         data = self.export(file_type)
         name = f"ortho-model.{file_type}"
@@ -269,6 +292,8 @@ class Studio(VBox):
         for view, canvas in self.canvases.items():
             canvas.layout.display = None if view in shown else "none"
             canvas.canvas.layout.width = f"{width}px"
+        if shown and self._active.view not in shown:
+            self._active = self.canvases[shown[0]]  # toolbar actions go to a canvas the user sees
         self.preview.layout.display = None if mode in ("V3D", "all") else "none"
         size = PREVIEW_SIZE["alone" if mode == "V3D" else "beside"]
         self.preview.renderer.width = self.preview.renderer.height = size
