@@ -740,6 +740,12 @@ def test_save_errors_name_the_file_asked_for_not_the_temporary_one(tmp_path):
         FileNotFoundError, match=r"^cannot save to '.*nowhere/doc.json': the folder '.*nowhere' does not"
     ):
         doc.save(tmp_path / "nowhere" / "doc.json")
+    kept = tmp_path / "kept.json"
+    kept.write_text("{}")
+    kept.chmod(0o444)
+    with pytest.raises(PermissionError, match=r"^cannot save to '.*kept.json': the file is read-only$"):
+        doc.save(kept)
+    assert kept.read_text() == "{}"
     assert not any(p.name.endswith(".tmp") for p in tmp_path.rglob("*"))
 
 

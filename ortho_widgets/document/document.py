@@ -515,6 +515,8 @@ def _atomic_write(path: Path, data: bytes) -> None:
         raise IsADirectoryError(f"cannot save to {shown!r}: it is a folder")
     if not target.parent.is_dir():
         raise FileNotFoundError(f"cannot save to {shown!r}: the folder {str(target.parent)!r} does not exist")
+    if target.exists() and not target.stat().st_mode & 0o222:  # a rename would replace it all the same
+        raise PermissionError(f"cannot save to {shown!r}: the file is read-only")
     temp = target.with_name(f".{target.name}.{secrets.token_hex(4)}.tmp")
     try:
         fd = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
