@@ -20,6 +20,7 @@ from .annotations import MARK_KEYS, MARK_WIDTH, PART_KEYS, STROKE_KEYS, STROKE_L
 from .errors import DocumentError, UnknownPartError
 from .views import VIEW_KEYS, ViewSpec
 
+#: the ``format`` value of every document file
 FORMAT = "ortho-widgets"
 #: the newest format version this package reads and the one it writes
 VERSION = 1

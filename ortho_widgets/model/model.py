@@ -128,7 +128,8 @@ class Model(HasTraits):
     #: (float) milliseconds the last settled change took, from the call to the new meshes
     last_update_ms = Float(0.0, read_only=True)
     #: (dict) milliseconds of the last settled change: the reconstruction's steps summed over its runs
-    #: (``"edges"``, ``"skeletons"``, ``"boundaries"``, ``"mesh"``, ``"refine"``, ``"total"``) and ``"model"``,
+    #: (``"edges"``, ``"skeletons"``, ``"boundaries"``, ``"sections"``, ``"mesh"``, ``"refine"``, ``"total"``)
+    #: and ``"model"``,
     #: what the model added (checks, history, which parts to re-run, the merged mesh)
     timings = Dict(read_only=True)
     #: (list of str) the parts the last settled change reconstructed, in document order

@@ -1,6 +1,6 @@
 """The paper's local refinement: addition and erosion strokes, marks, regions, occlusion, Eq. 5.
 
-:func:`~ortho_widgets.reconstruct.reconstruct` calls three hooks, in this order:
+:func:`~ortho_widgets.reconstruct.reconstruct` calls four hooks, in this order:
 
 * :func:`refine_boundaries` after the base search (Eq. 3): marks, dips, region-based extraction,
   occlusion, addition strokes, per view (:mod:`.search`); it records what each part's search read of the

@@ -92,4 +92,5 @@ class RefinementSettings:
             )
 
 
+#: the refinement's thresholds as the reconstruction uses them (measured choices: ``docs/method.md``)
 SETTINGS = RefinementSettings()

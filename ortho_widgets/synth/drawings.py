@@ -26,6 +26,7 @@ class DrawingDefaults:
     crease_angle: float = 50.0
 
 
+#: the line weights, creases and pencil style :func:`draw_views` uses unless told otherwise
 DEFAULTS = DrawingDefaults()
 
 

@@ -46,6 +46,7 @@ class Action:
         return f"{self.help} ({' or '.join(_show(key) for key in self.keys)})"
 
 
+#: action name -> :class:`Action` (its button label, tooltip and keys): one table for keys, buttons and tooltips
 ACTIONS = {
     action.name: action
     for action in (

@@ -67,4 +67,5 @@ class Theme:
         return self.parts[int(index) % len(self.parts)]
 
 
+#: the colours and sizes the widgets use by default (pass ``theme=`` to change them)
 THEME = Theme()

@@ -2,7 +2,7 @@
 
 Session fixtures start one Jupyter server with its own config, runtime, settings, workspaces and IPython
 folders, serving a copy of ``notebooks/`` (plus each test's own notebooks) from a temporary root, and one
-headless Chromium (``/usr/bin/chromium``, the launch flags of ``shared/WIDGETS-NOTES.md``) on a fresh profile.
+headless Chromium (``/usr/bin/chromium``, the launch flags ``browser_harness.CHROMIUM_ARGS``) on a fresh profile.
 The ``lab`` fixture gives a test a :class:`Lab`: open a notebook, wait for the kernel, run all cells, wait for
 output markers, screenshot each step into ``test-artifacts/browser/<test>/<step>.png``, and evaluate
 expressions in the notebook's kernel through its connection file.
