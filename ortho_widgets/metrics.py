@@ -26,7 +26,7 @@ _METHODS = ("auto", "boolean", "voxel")
 
 
 def _mesh_list(meshes, what: str) -> list[trimesh.Trimesh]:
-    """A mesh or a sequence of meshes -> a non-empty list of meshes with faces."""
+    """A mesh or a sequence of meshes -> a non-empty list of meshes with faces and finite vertices."""
     items = list(meshes) if isinstance(meshes, Sequence) and not isinstance(meshes, str) else [meshes]
     for item in items:
         if not hasattr(item, "vertices") or not hasattr(item, "faces"):
@@ -34,6 +34,9 @@ def _mesh_list(meshes, what: str) -> list[trimesh.Trimesh]:
     items = [item for item in items if len(item.faces) > 0]
     if not items:
         raise ValueError(f"{what} has no faces")
+    for item in items:
+        if not np.isfinite(np.asarray(item.vertices, dtype=np.float64)).all():
+            raise ValueError(f"{what}: its vertices hold NaN or infinite values")
     return items
 
 
@@ -67,9 +70,17 @@ def silhouette_iou(mesh, camera: Camera, target_mask) -> float:
     -------
     float in [0, 1]
     """
-    target = np.asarray(target_mask, dtype=bool)
-    if target.ndim != 2:
-        raise ValueError(f"target_mask must have shape (H, W), got {target.shape}")
+    if not isinstance(camera, Camera):
+        raise TypeError(f"camera must be one view's Camera (e.g. cameras['front']), got {type(camera).__name__}")
+    target = np.asarray(target_mask)
+    if target.ndim != 2 or 0 in target.shape:
+        raise ValueError(f"target_mask must have shape (H, W) with H, W >= 1, got {target.shape}")
+    if target.dtype != bool and not np.isin(target, (0, 1)).all():
+        raise ValueError(
+            f"target_mask must be a bool mask (or of 0 and 1), got {target.dtype} values such as "
+            f"{target[~np.isin(target, (0, 1))].flat[0]!r}: a drawing is not a silhouette"
+        )
+    target = target.astype(bool)
     vertices, faces = _soup(_mesh_list(mesh, "mesh"))
     return iou(silhouette_mask(vertices, faces, camera, target.shape), target)
 
@@ -92,7 +103,7 @@ def volume_iou(
 
     Returns
     -------
-    float in [0, 1] (1.0 when both are empty)
+    float in [0, 1]; ValueError when the voxel method finds no cell inside a shape (open, flat or tiny)
     """
     if method not in _METHODS:
         raise ValueError(f"method must be one of {_METHODS}, got {method!r}")
@@ -111,8 +122,13 @@ def volume_iou(
             )
     inside = _common_grid(a, b, pitch=pitch, resolution=resolution)[1]
     inside_a, inside_b = inside(a), inside(b)
-    union = np.count_nonzero(inside_a | inside_b)
-    return 1.0 if union == 0 else np.count_nonzero(inside_a & inside_b) / union
+    for cells, what in ((inside_a, "mesh_a"), (inside_b, "mesh_b")):
+        if not cells.any():
+            raise ValueError(
+                f"{what} encloses no cell of the voxel grid: it is open or flat (the voxel method needs closed "
+                "surfaces), or smaller than a cell (give a smaller pitch)"
+            )
+    return np.count_nonzero(inside_a & inside_b) / np.count_nonzero(inside_a | inside_b)
 
 
 def _common_grid(a: list, b: list, *, pitch: float | None, resolution: int):
@@ -200,6 +216,11 @@ def volume_losses(parts, reference, cameras, shapes: dict, *, resolution: int = 
     :class:`VolumeLosses`
     """
     made_parts, truth = _mesh_list(parts, "parts"), _mesh_list(reference, "reference")
+    if not all(isinstance(_camera_of(cameras, view), Camera) for view in VIEW_NAMES):
+        raise TypeError(
+            f"cameras must give both views' Camera, cameras['front'] and cameras['side'] (a StereoPair), "
+            f"got {type(cameras).__name__}"
+        )
     for view in VIEW_NAMES:
         size = shapes.get(view) if isinstance(shapes, dict) else None
         if size is None or len(size) != 2 or min(int(n) for n in size) < 1:
@@ -238,6 +259,14 @@ def volume_losses(parts, reference, cameras, shapes: dict, *, resolution: int = 
         missed_outside=float(np.count_nonzero(~in_union) / union),
         extra_by_part=extra_by_part,
     )
+
+
+def _camera_of(cameras, view: str):
+    """``cameras[view]``, or None when ``cameras`` has no such item."""
+    try:
+        return cameras[view]
+    except (KeyError, TypeError, IndexError):
+        return None
 
 
 def _in_hull(points: np.ndarray, cameras, silhouettes: dict) -> np.ndarray:

@@ -869,6 +869,19 @@ def test_from_sheet_is_split_sheet_into_two_views():
     assert doc.validate() == [] and Document.from_dict(doc.to_dict()) == doc
 
 
+def test_from_sheet_refuses_a_sheet_with_a_blank_half():
+    sheet = np.full((80, 120, 3), 255, np.uint8)
+    with pytest.raises(DocumentError) as caught:
+        Document.from_sheet(sheet)
+    assert caught.value.problems == [
+        "sheet: its left half (front) shows no drawing",
+        "sheet: its right half (side) shows no drawing",
+    ]
+    cv2.rectangle(sheet, (20, 10), (40, 70), (0, 0, 0), 2)
+    with pytest.raises(DocumentError, match=r"^sheet: its right half \(side\) shows no drawing$"):
+        Document.from_sheet(sheet)
+
+
 # -- schema -----------------------------------------------------------------------------------------------
 def test_schema_is_valid_draft_2020_12_and_accepts_the_spec_example():
     jsonschema.Draft202012Validator.check_schema(schema())

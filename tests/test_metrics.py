@@ -100,6 +100,25 @@ def test_open_meshes_fall_back_to_voxels():
         volume_iou(closed, closed, method="exact")
 
 
+def test_a_shape_that_encloses_nothing_is_an_error_not_a_number():
+    # rays along +Z leave an open-ended box, and a flat patch, with no cell inside: no IoU to give
+    box = trimesh.creation.box((1.0, 1.0, 1.0))
+    open_ends = box.copy()
+    open_ends.update_faces(np.abs(open_ends.face_normals[:, 2]) < 0.5)
+    patch = trimesh.Trimesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
+    for shape in (open_ends, patch):
+        with pytest.raises(ValueError, match="mesh_a encloses no cell of the voxel grid: it is open or flat"):
+            volume_iou(shape, box)
+
+
+def test_meshes_with_nan_vertices_are_named():
+    bad = sphere(subdivisions=2)
+    bad.vertices[3] = np.nan
+    for call in (lambda: volume_iou(sphere(), bad), lambda: chamfer_distance(sphere(), bad)):
+        with pytest.raises(ValueError, match="mesh_b: its vertices hold NaN or infinite values"):
+            call()
+
+
 def test_chamfer_of_identical_meshes_is_zero():
     mesh = sphere()
     assert chamfer_distance(mesh, mesh.copy()) == pytest.approx(0.0, abs=1e-12)
@@ -137,6 +156,16 @@ def test_silhouette_iou_of_a_shifted_disc():
     assert silhouette_iou([ball, shifted], camera, target) == pytest.approx(np.pi / (2 * np.pi - lens), rel=0.02)
     with pytest.raises(ValueError, match="target_mask"):
         silhouette_iou(ball, camera, target[0])
+    with pytest.raises(ValueError, match=r"target_mask must have shape \(H, W\) with H, W >= 1"):
+        silhouette_iou(ball, camera, np.zeros((0, 0), bool))
+    drawing = np.where(target, 0, 255).astype(np.uint8)  # the drawing passed instead of its silhouette
+    with pytest.raises(ValueError, match="a drawing is not a silhouette"):
+        silhouette_iou(ball, camera, drawing)
+    assert silhouette_iou(ball, camera, target.astype(np.uint8)) == 1.0  # 0 and 1 are a mask
+    with pytest.raises(
+        TypeError, match=r"camera must be one view's Camera \(e.g. cameras\['front'\]\), got StereoPair"
+    ):
+        silhouette_iou(ball, StereoPair(camera, Camera("side", (64.0, 64.0), 40.0)), target)
 
 
 #: two 128-pixel views of 40 px per unit, the ground on row 100
@@ -186,6 +215,11 @@ def test_volume_losses_put_each_shortfall_where_it_lies():
     assert _only(_losses(halves, box), "missed_junctions") == pytest.approx(0.5, abs=0.01)
     with pytest.raises(ValueError, match="shapes must give"):
         volume_losses(box, box, TWO_VIEWS, {"front": (128, 128)})
+
+
+def test_volume_losses_need_both_views_cameras():
+    with pytest.raises(TypeError, match=r"cameras must give both views' Camera.*got Camera"):
+        volume_losses(sphere(), sphere(), TWO_VIEWS.front, {"front": (128, 128), "side": (128, 128)})
 
 
 def test_volume_losses_name_the_part_that_holds_the_extra_volume():

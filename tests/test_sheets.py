@@ -111,3 +111,35 @@ def test_drawing_box_ignores_short_marks_far_away():
 def test_too_narrow_sheet_is_refused():
     with pytest.raises(ValueError, match="2 pixels wide"):
         split_sheet(np.zeros((10, 1), np.uint8))
+
+
+@pytest.mark.parametrize(
+    "mark",
+    [
+        lambda s: cv2.rectangle(s, (0, 0), (s.shape[1] - 1, s.shape[0] - 1), (0, 0, 0), 3),  # a frame
+        lambda s: cv2.line(s, (s.shape[1] // 2, 0), (s.shape[1] // 2, s.shape[0] - 1), (0, 0, 0), 2),  # a divider
+        lambda s: cv2.rectangle(s, (0, 0), (3, s.shape[0] - 1), (0, 0, 0), -1),  # a dark strip at the edge
+    ],
+)
+def test_frames_dividers_and_edge_strips_are_not_the_drawing(mark):
+    sheet = np.full((400, 600, 3), 255, np.uint8)
+    figure(sheet, 150, 50, 300, 80)
+    figure(sheet, 450, 50, 300, 80)
+    clean = split_sheet(sheet)
+    marked = sheet.copy()
+    mark(marked)
+    split = split_sheet(marked)
+    assert (split.origin_front, split.origin_side, split.pixels_per_unit) == (
+        clean.origin_front,
+        clean.origin_side,
+        clean.pixels_per_unit,
+    )
+
+
+def test_the_bottle_sheet_read_without_its_alpha_gives_the_same_calibration():
+    # its 4 leftmost columns are transparent over black: read as RGB they are a black strip down the edge
+    path = Path(__file__).parent / "data" / "dust3d-bottle-reference-sheet.png"
+    rgba = cv2.cvtColor(cv2.imread(str(path), cv2.IMREAD_UNCHANGED), cv2.COLOR_BGRA2RGBA)
+    with_alpha, without = split_sheet(rgba), split_sheet(np.ascontiguousarray(rgba[:, :, :3]))
+    assert without.pixels_per_unit == with_alpha.pixels_per_unit == 507.0
+    assert without.origin_front == with_alpha.origin_front == (194.5, 711.0)

@@ -259,6 +259,14 @@ def test_draw_views_rejects_bad_arguments():
         draw_views(sphere, size=(10.5, 20))
     with pytest.raises(ValueError, match="missing"):
         draw_views(sphere, size={"front": (10, 10)})
+    broken = sphere.copy()
+    broken.vertices[0] = np.nan
+    with pytest.raises(ValueError, match="the faces use vertices that hold NaN or infinite values"):
+        draw_views(broken)
+    with pytest.raises(ValueError, match=r"mesh.faces index vertices 0..2, got 0..9"):
+        draw_views(trimesh.Trimesh(np.eye(3), [[0, 1, 9]], process=False))
+    with pytest.raises(TypeError, match=r"trimesh.load\(path, force='mesh'\)\), got Scene"):
+        draw_views(trimesh.Scene(sphere))
 
 
 def test_a_pair_from_a_10k_triangle_mesh_is_fast():

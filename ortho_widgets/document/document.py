@@ -155,11 +155,18 @@ class Document:
 
         ``image`` is an array or a path; ``kw`` goes to :func:`ortho_widgets.geometry.sheets.split_sheet`,
         which chooses the shared origin row (the ground) and the scale. Both views are in memory (saving
-        embeds them).
+        embeds them). Raises :class:`DocumentError` when a half of the sheet shows no drawing.
         """
         from ..geometry.sheets import split_sheet
 
         split = split_sheet(_view_of(image, "sheet").pixels, **kw)
+        blank = [
+            f"sheet: its {half} half ({view}) shows no drawing"
+            for half, view, box in (("left", "front", split.box_front), ("right", "side", split.box_side))
+            if box is None
+        ]
+        if blank:
+            raise DocumentError(blank)
         views = {
             "front": ViewSpec.from_array(split.front, split.origin_front, split.pixels_per_unit),
             "side": ViewSpec.from_array(split.side, split.origin_side, split.pixels_per_unit),

@@ -20,6 +20,8 @@ JOIN_RADIUS = 6
 TALL_FRACTION = 0.2
 #: ... and so is any structure within this fraction of the tallest one's height of its bounding box
 NEAR_FRACTION = 0.05
+#: a structure touching a side of a half and running along this fraction of it is a frame or a divider
+FRAME_FRACTION = 0.9
 
 
 @dataclass(frozen=True)
@@ -47,10 +49,12 @@ class SheetSplit:
 def drawing_box(mask) -> tuple[int, int, int, int] | None:
     """The bounds of the drawing in an edge mask, ignoring captions and stray marks.
 
-    Edge pixels within ``JOIN_RADIUS`` of each other form structures; the tallest structure is the
-    drawing, with every structure at least ``TALL_FRACTION`` of its height or within ``NEAR_FRACTION``
-    of its height of its bounding box (a separate hat, feet). A line of caption text is short and
-    lies apart, so it is left out.
+    Edge pixels within ``JOIN_RADIUS`` of each other form structures. A structure that touches a side of
+    the mask and runs along nearly all of it (``FRAME_FRACTION``) is a frame, a divider or a dark strip at the
+    sheet's edge, not a drawing, and is left out. The tallest remaining structure is the drawing, with
+    every structure at least ``TALL_FRACTION`` of its height or within ``NEAR_FRACTION`` of its height of
+    its bounding box (a separate hat, feet). A line of caption text is short and lies apart, so it is
+    left out.
 
     Parameters
     ----------
@@ -74,7 +78,14 @@ def drawing_box(mask) -> tuple[int, int, int, int] | None:
     top = stats[1:, cv2.CC_STAT_TOP]
     right = left + stats[1:, cv2.CC_STAT_WIDTH] - 1 - 2 * r
     bottom = top + stats[1:, cv2.CC_STAT_HEIGHT] - 1 - 2 * r
-    height = bottom - top + 1
+    rows, columns = mask.shape
+    height, width = bottom - top + 1, right - left + 1
+    frame = (((left <= 0) | (right >= columns - 1)) & (height >= FRAME_FRACTION * rows)) | (
+        ((top <= 0) | (bottom >= rows - 1)) & (width >= FRAME_FRACTION * columns)
+    )
+    if frame.all():
+        return None
+    left, top, right, bottom, height = (v[~frame] for v in (left, top, right, bottom, height))
     main = int(np.argmax(height))
     margin = NEAR_FRACTION * height[main]
     near = (

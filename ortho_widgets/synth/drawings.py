@@ -150,12 +150,21 @@ def draw_views(
     -------
     Drawings
     """
+    if not hasattr(mesh, "vertices") or not hasattr(mesh, "faces"):
+        raise TypeError(
+            f"mesh must be a trimesh.Trimesh (load files with trimesh.load(path, force='mesh')), "
+            f"got {type(mesh).__name__}"
+        )
     vertices = np.asarray(mesh.vertices, dtype=np.float64)
     faces = np.asarray(mesh.faces, dtype=np.int64)
     if vertices.ndim != 2 or vertices.shape[1] != 3:
         raise ValueError(f"mesh.vertices must have shape (n, 3), got {vertices.shape}")
     if faces.ndim != 2 or faces.shape[1] != 3 or len(faces) == 0:
         raise ValueError(f"mesh.faces must have shape (m, 3) with m > 0, got {faces.shape}")
+    if faces.min() < 0 or faces.max() >= len(vertices):
+        raise ValueError(f"mesh.faces index vertices 0..{len(vertices) - 1}, got {faces.min()}..{faces.max()}")
+    if not np.isfinite(vertices[np.unique(faces)]).all():
+        raise ValueError("mesh.vertices: the faces use vertices that hold NaN or infinite values")
     if not line_width > 0:
         raise ValueError(f"line_width must be positive, got {line_width}")
     if not 0 <= margin < 0.5:
