@@ -15,10 +15,19 @@ from shapely.geometry import Polygon
 from ortho_widgets import reconstruct
 from ortho_widgets.config import Resolution
 from ortho_widgets.data import sample_document, sample_truth
+from ortho_widgets.document import Document
 from ortho_widgets.geometry.edges import extract_edges
-from ortho_widgets.synth import draw_views
+from ortho_widgets.synth import draw_views, normalize_mesh
 
-TARGETS = {"base_ms": 15.0, "base_vs_sweep": 2.0, "part_ms": 2.0, "edges_ms": 20.0, "refine_vs_base": 3.0}
+TARGETS = {
+    "base_ms": 15.0,
+    "base_vs_sweep": 2.0,
+    "part_ms": 2.0,
+    "edges_ms": 20.0,
+    "refine_vs_base": 3.0,
+    "document_ms": 10.0,
+    "drawings_ms": 1000.0,
+}
 
 
 def sweep_polygon_peer(doc, resolution: Resolution):
@@ -46,6 +55,13 @@ def main() -> None:
     pencil = draw_views(sample_truth(), size=(1024, 1024), style="pencil").front
     edges = median_ms(lambda: extract_edges(drawing), repeat=30)
     edges_pencil = median_ms(lambda: extract_edges(pencil), repeat=30)
+    data = doc.to_dict()  # 64 parts: the sample's 8, eight times over
+    data["parts"] = [{**part, "name": f"{part['name']}_{k}"} for k in range(8) for part in data["parts"]]
+    read = median_ms(lambda: Document.from_dict(data, base_dir=doc.base_dir), repeat=30)
+    big = Document.from_dict(data, base_dir=doc.base_dir)
+    written = median_ms(big.to_dict, repeat=30)
+    sphere = normalize_mesh(trimesh.creation.icosphere(subdivisions=5, radius=0.5))  # 20480 triangles
+    drawings = median_ms(lambda: draw_views(sphere, size=(512, 512), style="pencil"), repeat=5)
 
     rows = [
         (
@@ -83,6 +99,15 @@ def main() -> None:
             edges_pencil,
             f"< {TARGETS['edges_ms']:.0f} ms",
             edges_pencil < TARGETS["edges_ms"],
+        ),
+        ("document read (from_dict, validated)", "64 parts", read, f"< {TARGETS['document_ms']:.0f} ms", read < 10),
+        ("document written (to_dict)", "64 parts", written, f"< {TARGETS['document_ms']:.0f} ms", written < 10),
+        (
+            "synthetic drawings, pencil (synth.draw_views)",
+            "20480 triangles, 512 x 512",
+            drawings,
+            f"< {TARGETS['drawings_ms']:.0f} ms",
+            drawings < TARGETS["drawings_ms"],
         ),
     ]
     lines = [

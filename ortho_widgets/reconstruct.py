@@ -210,13 +210,14 @@ def reconstruct(
     if not isinstance(doc, Document):
         raise TypeError(f"reconstruct needs a Document (Document.load(path) reads a file), got {type(doc).__name__}")
     resolution = Resolution(_count(samples, "samples"), _count(ring, "ring"))
+    names = None if parts is None else _part_names(parts)
     if check:
-        problems = doc.validate(allow_outside=True)
-        if problems or (problems := doc.image_problems()):
+        problems = doc.validate(allow_outside=True) or doc.image_problems(names)
+        if problems:
             raise DocumentError(problems)
     timings = {}
     start = time.perf_counter()
-    selected = doc.parts if parts is None else _selected_parts(doc, parts)
+    selected = doc.parts if names is None else [doc.part(name) for name in names]
     if not selected:
         return Reconstruction({}, {}, [], {"total": (time.perf_counter() - start) * 1e3})
     cameras = doc.cameras
@@ -270,6 +271,19 @@ def reconstruct(
     return result
 
 
+def signed_volumes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(c,) the volumes that c closed meshes of one topology enclose, negative for one inside out.
+
+    ``vertices`` (c, n, 3), ``faces`` (m, 3) shared by all. The divergence theorem with the field (0, 0, z):
+    each face adds its mean height times its signed area seen from above (a third of a cross product's work).
+    """
+    x, y, z = vertices[..., 0], vertices[..., 1], vertices[..., 2]
+    i, j, k = faces[:, 0], faces[:, 1], faces[:, 2]
+    xa, ya = x.take(i, axis=1), y.take(i, axis=1)
+    area = (x.take(j, axis=1) - xa) * (y.take(k, axis=1) - ya) - (x.take(k, axis=1) - xa) * (y.take(j, axis=1) - ya)
+    return np.einsum("cm,cm->c", z.take(i, axis=1) + z.take(j, axis=1) + z.take(k, axis=1), area) / 6.0
+
+
 def _count(value, name: str) -> int:
     """An integer argument (not a bool, not a float such as 2.5), or TypeError naming it."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
@@ -277,13 +291,13 @@ def _count(value, name: str) -> int:
     return int(value)
 
 
-def _selected_parts(doc, names) -> list:
-    """The parts called ``names``, in that order; each name once."""
-    names = [names] if isinstance(names, str) else list(names)
+def _part_names(parts) -> list:
+    """``reconstruct``'s ``parts`` argument as a list of names (one name alone is a list of one), each once."""
+    names = [parts] if isinstance(parts, str) else list(parts)
     twice = sorted({name for name in names if names.count(name) > 1})
     if twice:
         raise ValueError(f"parts: {', '.join(map(repr, twice))} named more than once")
-    return [doc.part(name) for name in names]
+    return names
 
 
 def _with_context(doc, selected, context, cameras, skeletons, boundaries):
@@ -479,9 +493,12 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
     }
     first_points = {view: boundaries[view].points(first[view]) for view in VIEW_NAMES}
     meshes, geometry = {}, {}
+    tubes = [tube_vertices(skeletons.positions[i], offsets[i]) for i in range(len(skeletons.names))]
+    # a skeleton that folds back on itself can sweep its tube inside out: the spec wants outward normals
+    inside_out = signed_volumes(np.array(tubes), faces) < 0 if tubes else ()
     for index, name in enumerate(skeletons.names):
-        vertices = tube_vertices(skeletons.positions[index], offsets[index])
-        meshes[name] = trimesh.Trimesh(vertices, faces, process=False, validate=False)
+        outward = faces[:, ::-1] if inside_out[index] else faces
+        meshes[name] = trimesh.Trimesh(tubes[index], outward, process=False, validate=False)
         geometry[name] = PartGeometry(
             skeletons.positions[index],
             skeletons.tangents[index],

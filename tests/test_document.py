@@ -7,7 +7,6 @@ import importlib.util
 import json
 import os
 import re
-import time
 from pathlib import Path
 
 import cv2
@@ -920,16 +919,10 @@ def test_schema_rejects_what_the_loader_rejects(mutate):
 
 
 # -- speed ------------------------------------------------------------------------------------------------
-def test_a_document_with_64_parts_loads_and_serialises_in_under_10_ms():
+def test_a_document_with_64_parts_round_trips():
+    # its speed is measured by benchmarks/core.py (docs/benchmarks.md), not here
     data = spec_example()
     torso = data["parts"][0]
     data["parts"] = [json.loads(json.dumps({**torso, "name": f"part{i}"})) for i in range(64)]
-    best = {"load": float("inf"), "to_dict": float("inf")}
-    for _ in range(7):
-        start = time.perf_counter()
-        doc = Document.from_dict(data)
-        middle = time.perf_counter()
-        assert doc.to_dict() == data
-        end = time.perf_counter()
-        best = {"load": min(best["load"], middle - start), "to_dict": min(best["to_dict"], end - middle)}
-    assert best["load"] < 0.010 and best["to_dict"] < 0.010, best
+    doc = Document.from_dict(data)
+    assert doc.to_dict() == data and len(doc.parts) == 64

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import base64
-import time
 
 import cv2
 import numpy as np
@@ -269,15 +268,15 @@ def test_draw_views_rejects_bad_arguments():
         draw_views(trimesh.Scene(sphere))
 
 
-def test_a_pair_from_a_10k_triangle_mesh_is_fast():
+def test_a_pair_from_a_20k_triangle_mesh_draws_the_whole_sphere():
+    # its speed is measured by benchmarks/core.py (docs/benchmarks.md), not here
     mesh = normalize_mesh(trimesh.creation.icosphere(subdivisions=5, radius=0.5))  # 20480 triangles
-    draw_views(mesh, size=(64, 64))  # warm up
-    timings = []
-    for _ in range(3):  # the best of three, so that a busy machine does not fail the test
-        start = time.perf_counter()
-        draw_views(mesh, size=(512, 512), style="pencil")
-        timings.append(time.perf_counter() - start)
-    assert min(timings) < 1.0
+    drawings = draw_views(mesh, size=(512, 512), style="pencil")
+    for view in ("front", "side"):
+        silhouette = drawings.silhouettes[view]
+        height = np.ptp(np.flatnonzero(silhouette.any(axis=1))) + 1
+        width = np.ptp(np.flatnonzero(silhouette.any(axis=0))) + 1
+        assert abs(height - width) <= 2 and height > 300  # a disc filling the drawing, margin aside
 
 
 # -- normalize_mesh ---------------------------------------------------------------------------------

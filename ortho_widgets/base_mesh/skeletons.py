@@ -49,6 +49,19 @@ class Skeletons:
         return self.m_front, cross(self.tangents, self.m_front)
 
 
+def _through_stalls(tangents: np.ndarray) -> np.ndarray:
+    """(c, s, 3) unit tangents with the zero ones (a skeleton that stops and turns back at a key point, whose
+    neighbours coincide) replaced by the nearest sample's before them, else after them."""
+    stalled = np.einsum("csk,csk->cs", tangents, tangents) < 0.25
+    if not stalled.any():
+        return tangents
+    index = np.arange(tangents.shape[1])
+    before = np.maximum.accumulate(np.where(stalled, -1, index), axis=1)
+    after = np.minimum.accumulate(np.where(stalled, len(index), index)[:, ::-1], axis=1)[:, ::-1]
+    source = np.where(before >= 0, before, after)
+    return np.take_along_axis(tangents, source[:, :, None], axis=1)
+
+
 def _all_key_points(parts, cameras: StereoPair) -> list:
     """Every part's (n_i, 3) world key points, triangulated in one call."""
     if not parts:
@@ -101,6 +114,7 @@ def sample_skeletons(
     if point_sets:
         curves = SkeletonCurves(point_sets)
         positions, tangents = curves.evaluate(t)
+        tangents = _through_stalls(tangents)
         lengths = curves.lengths
     else:
         positions = tangents = np.zeros((0, len(t), 3))

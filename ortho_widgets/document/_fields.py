@@ -38,12 +38,21 @@ def as_points(value):
     return array.astype(np.float64)
 
 
+_BOOLS = frozenset((bool, np.bool_))
+
+
 def _holds_bool(value) -> bool:
     """True when a list of points (or of numbers) holds a boolean, which JSON does not count as a number."""
     if not isinstance(value, (list, tuple)):
         return False
-    rows = (v if isinstance(v, (list, tuple)) else (v,) for v in value)
-    return any(isinstance(w, (bool, np.bool_)) for row in rows for w in row)
+    for row in value:  # (plain loops: this runs on every point list a document reads)
+        if type(row) in (list, tuple):
+            for number in row:
+                if type(number) in _BOOLS:
+                    return True
+        elif type(row) in _BOOLS:
+            return True
+    return False
 
 
 def json_problem(value, path: str) -> str | None:

@@ -468,6 +468,10 @@ def _epipolar_problems(cameras: StereoPair, part: Part, path: str) -> list[str]:
     # a floating-point warning
     with np.errstate(over="ignore", invalid="ignore"):
         _, disagreement = cameras.triangulate(front, side)
+    off = np.flatnonzero(~(disagreement <= EPIPOLAR_TOLERANCE_PX + _ROUNDOFF))  # (NaN: off too)
+    if not off.size:
+        return []
+    with np.errstate(over="ignore", invalid="ignore"):
         side_rows = cameras.epipolar_row("front", front)
     name = json.dumps(part.name)
     front_view, side_view = cameras.front, cameras.side
@@ -483,7 +487,7 @@ def _epipolar_problems(cameras: StereoPair, part: Part, path: str) -> list[str]:
             else ""
         )
         + f"); the views must agree within {show(EPIPOLAR_TOLERANCE_PX)} pixel"
-        for i in np.flatnonzero(~(disagreement <= EPIPOLAR_TOLERANCE_PX + _ROUNDOFF))  # (NaN: off too)
+        for i in off
     ]
 
 

@@ -113,13 +113,16 @@ def capped_tube_faces(samples: int, ring: int, steps_first: int, steps_last: int
 def stroke_to_cap_frame(points, camera, origin, lateral, outward):
     """(n, 2) stroke pixels -> (n, 2) world (x along ``lateral``, h along ``outward``) from ``origin``.
 
-    Returns None when the view sees the end end-on (its heights cannot be read).
+    Returns None when the view sees the end end-on, or its lateral axis along the outward one (edge-on):
+    then its heights cannot be read.
     """
     mx = camera.directions_to_pixels(lateral[None])[0]
     ux = camera.directions_to_pixels(outward[None])[0]  # foreshortened where the tangent leaves the image
     if np.linalg.norm(ux) < _END_ON * camera.pixels_per_unit:
         return None
     frame = np.column_stack((mx, ux))
+    if abs(np.linalg.det(frame)) < _END_ON * np.linalg.norm(mx) * np.linalg.norm(ux):
+        return None
     offsets = np.asarray(points, dtype=np.float64) - camera.project(origin[None])[0]
     return np.linalg.solve(frame, offsets.T).T
 
@@ -316,17 +319,37 @@ def _steps(end: _End, spacing: float, settings: RefinementSettings) -> int:
     return int(np.clip(np.ceil(longest / max(spacing, 1e-12)), settings.cap_rings_min, settings.cap_rings_max))
 
 
-def _profiles_of(end: _End, strokes: dict, cameras, lateral_axes: dict, name: str, warnings: list) -> None:
-    """Fill ``end.profiles`` from the strokes chosen for this end (view -> (n, 2) pixels)."""
+def _profiles_of(
+    end: _End, strokes: dict, cameras, lateral_axes: dict, reach: float, name: str, warnings: list
+) -> None:
+    """Fill ``end.profiles`` from the strokes chosen for this end (view -> (n, 2) pixels).
+
+    ``reach`` : world units; a profile reaching further out of the end (a view that sees the end nearly
+    end-on magnifies its heights) is scaled down to it.
+    """
     for view, points in strokes.items():
         lateral = lateral_axes[view]
         xh = stroke_to_cap_frame(points, cameras[view], end.origin, lateral, end.outward)
         if xh is None:
             warnings.append(
-                f"part {name!r}: its erosion stroke in the {view} view is ignored: that view sees the end end-on"
+                f"part {name!r}: its erosion stroke in the {view} view is ignored: that view sees the end "
+                "end-on or edge-on"
             )
             continue
         right, left = half_profiles(xh)
+        if right is None and left is None:
+            warnings.append(
+                f"part {name!r}: its erosion stroke in the {view} view is ignored: it reaches neither side of "
+                "the end's axis"
+            )
+            continue
+        tallest = max(float(np.max(half[:, 1])) for half in (right, left) if half is not None)
+        if tallest > reach:
+            warnings.append(
+                f"part {name!r}: its erosion stroke in the {view} view reaches {tallest / reach:.1f} times further "
+                "out of the end than its radii allow; its heights are scaled down"
+            )
+            right, left = (None if half is None else half * [1.0, reach / tallest] for half in (right, left))
         along = end.rim @ lateral
         rims = (max(along.max(), 1e-12), max(-along.min(), 1e-12))
         apex = (right if right is not None else left)[-1, 1]
@@ -361,7 +384,8 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
     centres = geometry.positions
     samples = len(centres)
     rings = np.asarray(mesh.vertices[: samples * ring]).reshape(samples, ring, 3)
-    chosen = _strokes_by_end(part, cameras, centres, warnings)
+    reach = settings.erosion_reach * np.linalg.norm(rings[[0, -1]] - centres[[0, -1], None], axis=-1).max(axis=1)
+    chosen = _strokes_by_end(part, cameras, centres, reach, warnings)
     ends = []
     lateral_axes = {view: getattr(skeletons, f"m_{view}")[index] for view in VIEW_NAMES}
     for which, strokes in enumerate(chosen):
@@ -370,7 +394,8 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
             continue
         end = _End(which, rings, centres, geometry.tangents)
         sample = end.order[0]
-        _profiles_of(end, strokes, cameras, {v: a[sample] for v, a in lateral_axes.items()}, part.name, warnings)
+        axes = {v: a[sample] for v, a in lateral_axes.items()}
+        _profiles_of(end, strokes, cameras, axes, reach[which], part.name, warnings)
         ends.append(end if end.profiles else None)
     if not any(ends):
         return mesh, warnings
@@ -493,13 +518,24 @@ def smooth_stroke(points, *, spacing: float = 1.0, sigma: float = 2.0) -> np.nda
     return np.column_stack([np.convolve(padded[:, i], kernel, mode="valid") for i in range(2)])
 
 
-def _strokes_by_end(part, cameras, centres, warnings) -> list:
-    """[first end, last end]: view -> the (n, 2) pixels of the longest erosion stroke of that view nearest it."""
+def _strokes_by_end(part, cameras, centres, reach, warnings) -> list:
+    """[first end, last end]: view -> the (n, 2) pixels of the longest erosion stroke of that view nearest it.
+
+    ``reach`` : (2,) world distances; a stroke that comes no nearer than that to its end's centre is ignored.
+    """
     chosen = [{}, {}]
     lengths = [{}, {}]
     for stroke in part.erosions:
         points = np.asarray(stroke.points, dtype=np.float64)
-        which = nearest_end(points, cameras[stroke.view].project(centres[[0, -1]]))
+        ends = cameras[stroke.view].project(centres[[0, -1]])
+        which = nearest_end(points, ends)
+        nearest = float(np.min(np.linalg.norm(points - ends[which], axis=1)))
+        if nearest > reach[which] * cameras[stroke.view].pixels_per_unit:
+            warnings.append(
+                f"part {part.name!r}: an erosion stroke in the {stroke.view} view is ignored: it passes no nearer "
+                f"than {nearest:.0f} px to either end of the part"
+            )
+            continue
         length = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
         if stroke.view in chosen[which]:
             warnings.append(

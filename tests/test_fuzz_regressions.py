@@ -1,0 +1,91 @@
+"""Valid documents that once broke the reconstruction, found by fuzzing it on real drawings (random parts and
+strokes within the format's rules): each now gives closed, outward, finite meshes and says what it ignored."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ortho_widgets import Document, reconstruct
+from ortho_widgets.data import sample_path
+
+CASES = Path(__file__).resolve().parents[1] / "benchmarks" / "cases"
+DRAWINGS = {"sample": sample_path(), "dog": CASES / "dog" / "doc.json", "female": CASES / "female" / "doc.json"}
+
+
+def on_drawings(name: str, front, side, erosions=()) -> Document:
+    """The drawings of ``name`` with one part ``fz`` (its key points, erosion strokes as (view, points))."""
+    data = Document.load(DRAWINGS[name]).to_dict()
+    part = {"name": "fz", "alignment": {"front": front, "side": side}}
+    part["erosions"] = [{"view": view, "points": points} for view, points in erosions]
+    data["parts"] = [part]
+    doc = Document.from_dict(data, base_dir=DRAWINGS[name].parent)
+    assert doc.validate() == [] and doc.image_problems() == []
+    return doc
+
+
+def closed_outward_finite(result) -> bool:
+    mesh = result.parts["fz"]
+    return bool(np.isfinite(mesh.vertices).all()) and mesh.is_volume and mesh.volume > 0
+
+
+def test_a_skeleton_folding_back_on_itself_is_not_swept_inside_out():
+    # two nearly coincident key points, then a turn: the tube came out with inward normals (volume < 0)
+    doc = on_drawings("sample", [[356, 56], [356, 56], [356, 57]], [[323, 57], [322, 56], [305, 56]])
+    for refine in (False, True):
+        assert closed_outward_finite(reconstruct(doc, refine=refine))
+
+
+def test_a_skeleton_that_stops_and_turns_back_has_finite_frames():
+    # first and last key points equal: the tangent vanishes at the turn, where an odd sample count lands
+    doc = on_drawings("dog", [[253, 65], [217, 31], [253, 65]], [[449, 65], [449, 31], [449, 65]])
+    for samples, ring in ((5, 4), (40, 32)):
+        assert closed_outward_finite(reconstruct(doc, samples=samples, ring=ring))
+
+
+def test_an_erosion_stroke_seen_edge_on_is_ignored_with_a_warning():
+    # the cap's lateral and outward axes are parallel in the side view (the frame was singular)
+    doc = on_drawings(
+        "sample",
+        [[23, 83], [198, 83], [158, 83]],
+        [[263, 83], [265, 83], [311, 83]],
+        [("side", [[270, 113], [235, 83]])],
+    )
+    result = reconstruct(doc)
+    assert closed_outward_finite(result)
+    assert any(
+        "erosion stroke in the side view is ignored: that view sees the end end-on or edge-on" in w
+        for w in result.warnings
+    )
+
+
+def test_an_erosion_stroke_on_neither_side_of_the_axis_is_ignored_with_a_warning():
+    doc = on_drawings(
+        "dog",
+        [[80, 512], [293, 512], [344, 512]],
+        [[295, 512], [257, 512], [255, 512]],
+        [("side", [[277, 512], [278, 512]])],
+    )
+    result = reconstruct(doc, samples=4, ring=6)
+    assert closed_outward_finite(result)
+    assert any("it reaches neither side of the end's axis" in w for w in result.warnings)
+
+
+@pytest.mark.parametrize("samples, ring", [(5, 6), (40, 32)])
+def test_an_erosion_stroke_magnified_by_an_end_on_view_is_held_to_the_parts_size(samples, ring):
+    # the front view sees the end nearly end-on, which magnified the stroke's heights: the cap reached 3.4 units
+    # out in depth, on drawings 1.2 units across
+    doc = on_drawings("female", [[108, 61], [55, 0]], [[415, 61], [44, 0]], [("front", [[332, 279], [139, 190]])])
+    eroded = reconstruct(doc, samples=samples, ring=ring)
+    assert closed_outward_finite(eroded)
+    assert any("its heights are scaled down" in w for w in eroded.warnings)
+    assert np.abs(eroded.parts["fz"].vertices).max() < 2.0
+
+
+def test_an_erosion_stroke_far_from_both_ends_is_ignored_with_a_warning():
+    doc = on_drawings("sample", [[280, 100], [280, 60]], [[287, 100], [287, 60]], [("front", [[60, 500], [100, 480]])])
+    result = reconstruct(doc)
+    assert closed_outward_finite(result)
+    assert any("is ignored: it passes no nearer than" in w for w in result.warnings)
