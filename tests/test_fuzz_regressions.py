@@ -66,7 +66,7 @@ def test_an_erosion_stroke_on_neither_side_of_the_axis_is_ignored_with_a_warning
         "dog",
         [[80, 512], [293, 512], [344, 512]],
         [[295, 512], [257, 512], [255, 512]],
-        [("side", [[277, 512], [278, 512]])],
+        [("side", [[262, 512], [292, 512]])],
     )
     result = reconstruct(doc, samples=4, ring=6)
     assert closed_outward_finite(result)
@@ -89,3 +89,25 @@ def test_an_erosion_stroke_far_from_both_ends_is_ignored_with_a_warning():
     result = reconstruct(doc)
     assert closed_outward_finite(result)
     assert any("is ignored: it passes no nearer than" in w for w in result.warnings)
+
+
+def test_an_erosion_dab_is_ignored_so_the_model_matches_a_full_run():
+    # five clicks on one pixel: a profile of round-off, which the Laplacian editing amplified 10^14 times. In the
+    # fuzzer's document (with eleven parts) the model's update and a full run came out 10 px apart; with the
+    # sample's own parts the round-off happens to agree, so the warning is what fails without the fix
+    from ortho_widgets.model import Model
+
+    doc = Document.load(DRAWINGS["sample"])
+    dab = [[177.5022966329767, 504.19856913785185]] * 5
+    outline = [[287.9, 523.1], [239.9, 535.8], [206.4, 511.2], [217.0, 468.9]]
+    data = doc.to_dict()
+    foot = next(part for part in data["parts"] if part["name"] == "foot_r")
+    foot["erosions"] = [{"view": "side", "points": dab}, {"view": "front", "points": outline}]
+    doc = Document.from_dict(data, base_dir=DRAWINGS["sample"].parent)
+    result = reconstruct(doc)
+    assert any("is 0.0 px long, too short to outline a cap" in w for w in result.warnings)
+    model = Model(doc)
+    assert model.move_point("foot_l", "side", 1, (168.79136959383592, 499.6))
+    full = reconstruct(model.document)
+    for name, mesh in full.parts.items():
+        np.testing.assert_allclose(model.parts[name].vertices, mesh.vertices, atol=1e-9, err_msg=name)

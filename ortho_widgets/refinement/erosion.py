@@ -49,6 +49,8 @@ from .settings import RefinementSettings
 
 #: a view in which the outward tangent keeps less than this share of its length sees the end end-on
 _END_ON = 0.2
+#: (px) an erosion stroke shorter than this outlines nothing
+_SHORTEST_PX = 2.0
 #: relative area below which a triangle is degenerate (times the squared skeleton length)
 _DEGENERATE = 1e-12
 #: a stroke that starts nearer the axis than this share of the tube's half width is not scaled out to it
@@ -527,6 +529,13 @@ def _strokes_by_end(part, cameras, centres, reach, warnings) -> list:
     lengths = [{}, {}]
     for stroke in part.erosions:
         points = np.asarray(stroke.points, dtype=np.float64)
+        length = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
+        if length < _SHORTEST_PX:  # a dab, not an outline: its profile has no shape, only round-off
+            warnings.append(
+                f"part {part.name!r}: an erosion stroke in the {stroke.view} view is ignored: it is "
+                f"{length:.1f} px long, too short to outline a cap"
+            )
+            continue
         ends = cameras[stroke.view].project(centres[[0, -1]])
         which = nearest_end(points, ends)
         nearest = float(np.min(np.linalg.norm(points - ends[which], axis=1)))
@@ -536,7 +545,6 @@ def _strokes_by_end(part, cameras, centres, reach, warnings) -> list:
                 f"than {nearest:.0f} px to either end of the part"
             )
             continue
-        length = float(np.sum(np.linalg.norm(np.diff(points, axis=0), axis=1)))
         if stroke.view in chosen[which]:
             warnings.append(
                 f"part {part.name!r}: several erosion strokes in the {stroke.view} view at one end; the longest is used"
