@@ -45,32 +45,37 @@ def test_a_skeleton_that_stops_and_turns_back_has_finite_frames():
         assert closed_outward_finite(reconstruct(doc, samples=samples, ring=ring))
 
 
-def test_an_erosion_stroke_seen_edge_on_is_ignored_with_a_warning():
-    # the cap's lateral and outward axes are parallel in the side view (the frame was singular)
-    doc = on_drawings(
-        "sample",
-        [[23, 83], [198, 83], [158, 83]],
-        [[263, 83], [265, 83], [311, 83]],
-        [("side", [[270, 113], [235, 83]])],
-    )
-    result = reconstruct(doc)
+@pytest.mark.parametrize(
+    "drawings, front, side, stroke, samples, ring, why",
+    [
+        # the cap's lateral and outward axes are parallel in the side view: the frame was singular (LinAlgError)
+        (
+            "sample",
+            [[23, 83], [198, 83], [158, 83]],
+            [[263, 83], [265, 83], [311, 83]],
+            [[270, 113], [235, 83]],
+            40,
+            32,
+            "that view sees the end end-on or edge-on",
+        ),
+        # a stroke along the end's axis has no half on either side (TypeError)
+        (
+            "dog",
+            [[80, 512], [293, 512], [344, 512]],
+            [[295, 512], [257, 512], [255, 512]],
+            [[262, 512], [292, 512]],
+            4,
+            6,
+            "it reaches neither side of the end's axis",
+        ),
+    ],
+)
+def test_an_erosion_stroke_that_cannot_shape_its_cap_is_ignored_with_a_warning(
+    drawings, front, side, stroke, samples, ring, why
+):
+    result = reconstruct(on_drawings(drawings, front, side, [("side", stroke)]), samples=samples, ring=ring)
     assert closed_outward_finite(result)
-    assert any(
-        "erosion stroke in the side view is ignored: that view sees the end end-on or edge-on" in w
-        for w in result.warnings
-    )
-
-
-def test_an_erosion_stroke_on_neither_side_of_the_axis_is_ignored_with_a_warning():
-    doc = on_drawings(
-        "dog",
-        [[80, 512], [293, 512], [344, 512]],
-        [[295, 512], [257, 512], [255, 512]],
-        [("side", [[262, 512], [292, 512]])],
-    )
-    result = reconstruct(doc, samples=4, ring=6)
-    assert closed_outward_finite(result)
-    assert any("it reaches neither side of the end's axis" in w for w in result.warnings)
+    assert any(f"erosion stroke in the side view is ignored: {why}" in w for w in result.warnings)
 
 
 @pytest.mark.parametrize("samples, ring", [(5, 6), (40, 32)])
