@@ -27,7 +27,7 @@ from .base_mesh.boundaries import (
 )
 from .base_mesh.cross_sections import pole_directions, quadrant_radii, ring_offsets
 from .base_mesh.skeletons import Skeletons, sample_skeletons
-from .base_mesh.sweep import tube_faces, tube_vertices
+from .base_mesh.sweep import signed_volumes, tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances
 from .document import Document, DocumentError
 from .geometry.cameras import VIEW_NAMES, StereoPair
@@ -269,19 +269,6 @@ def reconstruct(
         timings["refine"], clock = (now - clock) * 1e3, now
     timings["total"] = (time.perf_counter() - start) * 1e3
     return result
-
-
-def signed_volumes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """(c,) the volumes that c closed meshes of one topology enclose, negative for one inside out.
-
-    ``vertices`` (c, n, 3), ``faces`` (m, 3) shared by all. The divergence theorem with the field (0, 0, z):
-    each face adds its mean height times its signed area seen from above (a third of a cross product's work).
-    """
-    x, y, z = vertices[..., 0], vertices[..., 1], vertices[..., 2]
-    i, j, k = faces[:, 0], faces[:, 1], faces[:, 2]
-    xa, ya = x.take(i, axis=1), y.take(i, axis=1)
-    area = (x.take(j, axis=1) - xa) * (y.take(k, axis=1) - ya) - (x.take(k, axis=1) - xa) * (y.take(j, axis=1) - ya)
-    return np.einsum("cm,cm->c", z.take(i, axis=1) + z.take(j, axis=1) + z.take(k, axis=1), area) / 6.0
 
 
 def _count(value, name: str) -> int:

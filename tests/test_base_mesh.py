@@ -233,10 +233,13 @@ def test_result_meshes_are_plain_trimesh():
 
 
 def test_signed_volumes_are_the_enclosed_volumes_and_negative_inside_out():
-    from ortho_widgets.reconstruct import signed_volumes
+    from ortho_widgets.base_mesh.sweep import outward, signed_volumes
 
     box, ball = trimesh.creation.box((1.0, 2.0, 3.0)), trimesh.creation.icosphere(subdivisions=2)
     for mesh in (box, ball):
         vertices, faces = np.asarray(mesh.vertices)[None], np.asarray(mesh.faces)
         assert signed_volumes(vertices, faces)[0] == pytest.approx(mesh.volume, rel=1e-12)
         assert signed_volumes(vertices, faces[:, ::-1])[0] == pytest.approx(-mesh.volume, rel=1e-12)
+    inside_out = trimesh.Trimesh(box.vertices, box.faces[:, ::-1], process=False)
+    assert outward(box) is box and not inside_out.is_volume
+    assert outward(inside_out).is_volume and outward(inside_out).volume == pytest.approx(box.volume)

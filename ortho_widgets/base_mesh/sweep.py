@@ -53,3 +53,23 @@ def tube_vertices(centres: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     np.add(centres[:, None, :], offsets, out=vertices[:-2].reshape(samples, ring, 3))
     vertices[-2], vertices[-1] = centres[0], centres[-1]
     return vertices
+
+
+def signed_volumes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """(c,) the volumes that c closed meshes of one topology enclose, negative for one inside out.
+
+    ``vertices`` (c, n, 3), ``faces`` (m, 3) shared by all. The divergence theorem with the field (0, 0, z):
+    each face adds its mean height times its signed area seen from above (a third of a cross product's work).
+    """
+    x, y, z = vertices[..., 0], vertices[..., 1], vertices[..., 2]
+    i, j, k = faces[:, 0], faces[:, 1], faces[:, 2]
+    xa, ya = x.take(i, axis=1), y.take(i, axis=1)
+    area = (x.take(j, axis=1) - xa) * (y.take(k, axis=1) - ya) - (x.take(k, axis=1) - xa) * (y.take(j, axis=1) - ya)
+    return np.einsum("cm,cm->c", z.take(i, axis=1) + z.take(j, axis=1) + z.take(k, axis=1), area) / 6.0
+
+
+def outward(mesh):
+    """``mesh`` (a closed ``trimesh.Trimesh``), or the same surface with its faces reversed when it is inside out."""
+    if signed_volumes(np.asarray(mesh.vertices)[None], np.asarray(mesh.faces))[0] >= 0:
+        return mesh
+    return type(mesh)(mesh.vertices, np.asarray(mesh.faces)[:, ::-1], process=False, validate=False)

@@ -24,6 +24,7 @@ import numpy as np
 import trimesh
 
 from ..base_mesh.boundaries import CODE
+from ..base_mesh.sweep import outward
 from ..geometry.cameras import VIEW_NAMES
 from .end_on import round_end_on_ends
 from .erosion import cap_samples, erode_caps, redrawn_samples
@@ -193,7 +194,6 @@ def refine_meshes(
             mesh, warnings = erode_caps(
                 part, index, cameras, skeletons, result.geometry[part.name], result.parts[part.name], ring, settings
             )
-            result.parts[part.name] = _bound_capped_tube(
-                part, index, cameras, fields, skeletons, boundaries, mesh, ring, settings
-            )
+            bounded = _bound_capped_tube(part, index, cameras, fields, skeletons, boundaries, mesh, ring, settings)
+            result.parts[part.name] = outward(bounded)  # its own cap faces: the tube may have been turned outward
             result.warnings.extend(warnings)
