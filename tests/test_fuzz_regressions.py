@@ -3,6 +3,7 @@ strokes within the format's rules): each now gives closed, outward, finite meshe
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -116,3 +117,23 @@ def test_an_erosion_dab_is_ignored_so_the_model_matches_a_full_run():
     full = reconstruct(model.document)
     for name, mesh in full.parts.items():
         np.testing.assert_allclose(model.parts[name].vertices, mesh.vertices, atol=1e-9, err_msg=name)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known: with 5 sections of 5 vertices, a part re-run alone by the model is bounded by the outline "
+    "differently from the same part in a full run (0.16 units; 4 of 1305 fuzzed edit sequences); not found yet",
+)
+def test_a_one_part_update_of_the_model_equals_a_full_run_at_a_coarse_resolution():
+    from ortho_widgets.model import Model
+
+    case = json.loads((Path(__file__).parent / "data" / "fuzz_model_mismatch.json").read_text())
+    data = Document.load(DRAWINGS[case["drawings"]]).to_dict()
+    data["parts"] = case["parts"]
+    doc = Document.from_dict(data, base_dir=DRAWINGS[case["drawings"]].parent)
+    model = Model(doc, **case["options"])
+    _, name, view, index, point, _ = case["edit"]
+    assert model.move_point(name, view, index, tuple(point))
+    full = reconstruct(model.document, **case["options"])
+    for part, mesh in full.parts.items():
+        np.testing.assert_allclose(model.parts[part].vertices, mesh.vertices, atol=1e-9, err_msg=part)
