@@ -484,8 +484,8 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
     # a skeleton that folds back on itself can sweep its tube inside out: the spec wants outward normals
     inside_out = signed_volumes(np.array(tubes), faces) < 0 if tubes else ()
     for index, name in enumerate(skeletons.names):
-        outward = faces[:, ::-1] if inside_out[index] else faces
-        meshes[name] = trimesh.Trimesh(tubes[index], outward, process=False, validate=False)
+        oriented = faces[:, ::-1] if inside_out[index] else faces
+        meshes[name] = trimesh.Trimesh(tubes[index], oriented, process=False, validate=False)
         geometry[name] = PartGeometry(
             skeletons.positions[index],
             skeletons.tangents[index],
