@@ -170,7 +170,7 @@ class Model(HasTraits):
         self._relocations: dict[str, tuple[str, np.ndarray, np.ndarray]] = {}
         own = doc.copy()
         edits.freeze(own)
-        outside = _first_outside(own, own.part_names)
+        outside = _first_outside(own, None)
         if outside:
             raise DocumentError(outside)
         start = time.perf_counter()
@@ -618,10 +618,14 @@ class Model(HasTraits):
         return self._settle(target, label, time.perf_counter(), step)
 
     def _check(self, old, new) -> None:
-        """Raise :class:`Rejected` with the document's problems in what ``new`` changed, or its first point
-        outside its image there (a new image may be smaller)."""
+        """Raise :class:`Rejected` with the document's problems in what ``new`` changed.
+
+        An action's own points are bounded to the image by :meth:`_points`; a new view (a smaller drawing) or
+        a new document can leave existing points outside, so those are checked here, all of them.
+        """
         changed, _ = edits.changed_parts(old, new)
-        if len(changed) == len(new.parts) or old.views is not new.views:
+        whole = len(changed) == len(new.parts) or old.views is not new.views
+        if whole:
             problems = new.validate(allow_outside=True)
         else:  # only the touched parts: a drag stays cheap however many parts there are
             touched = [part for part in new.parts if part.name in set(changed)]
@@ -631,7 +635,7 @@ class Model(HasTraits):
         if problems:
             more = f" (and {len(problems) - MAX_PROBLEMS} more)" if len(problems) > MAX_PROBLEMS else ""
             raise Rejected("; ".join(problems[:MAX_PROBLEMS]) + more)
-        outside = _first_outside(new, changed)
+        outside = _first_outside(new, None) if whole else None
         if outside:
             raise Rejected(outside)
 
@@ -882,8 +886,8 @@ def _index(index, count: int, what: str) -> int:
 
 
 def _first_outside(doc, names) -> str | None:
-    """The problem of the first point of the parts ``names`` of ``doc`` (key points, then strokes) outside
-    its image; None if every point is inside."""
+    """The problem of the first point of the parts ``names`` of ``doc`` (None: all; key points, then strokes)
+    outside its image; None if every point is inside."""
     problems = doc.image_problems(names)
     return problems[0] if problems else None
 
