@@ -46,14 +46,26 @@ def reference_problem(image, path: str, *, allow_outside: bool) -> str | None:
     return None
 
 
-def embedded_problem(image: str, path: str) -> str | None:
-    """The problem with the payload of a ``data:image/png;base64,`` URI (base64 of a PNG file), or None."""
+def embedded_bytes(image: str, path: str) -> bytes:
+    """The PNG file a ``data:image/png;base64,`` URI holds; :class:`DocumentError` naming ``path`` if it holds none."""
+    problem = reference_problem(image, path, allow_outside=True)
+    if problem:
+        raise DocumentError(problem)
     try:
         data = base64.b64decode(image[len(DATA_URI_PREFIX) :], validate=True)
     except (binascii.Error, ValueError) as error:
-        return f"{path}: the data: URI is not valid base64 ({error})"
+        raise DocumentError(f"{path}: the data: URI is not valid base64 ({error})") from None
     if not data.startswith(_PNG_SIGNATURE):
-        return f"{path}: the data: URI does not hold a PNG file (its first bytes are {data[:8]!r})"
+        raise DocumentError(f"{path}: the data: URI does not hold a PNG file (its first bytes are {data[:8]!r})")
+    return data
+
+
+def embedded_problem(image: str, path: str) -> str | None:
+    """The problem with the payload of a ``data:image/png;base64,`` URI (base64 of a PNG file), or None."""
+    try:
+        embedded_bytes(image, path)
+    except DocumentError as error:
+        return str(error)
     return None
 
 
@@ -65,10 +77,7 @@ def resolve(image: str, base_dir: Path | None) -> Path:
 def reference_bytes(image: str, base_dir: Path | None, what: str) -> bytes:
     """The encoded image bytes of a reference (a file or a data: URI); ``what`` names it in errors."""
     if is_data_uri(image):
-        problem = reference_problem(image, what, allow_outside=True) or embedded_problem(image, what)
-        if problem:
-            raise DocumentError(problem)
-        return base64.b64decode(image[len(DATA_URI_PREFIX) :], validate=True)
+        return embedded_bytes(image, what)
     file = resolve(image, base_dir)
     try:
         return file.read_bytes()
