@@ -6,9 +6,10 @@ import argparse
 import sys
 from pathlib import Path
 
+from .document.images import OUTSIDE_ADVICE
+
 MESH_FORMATS = (".glb", ".obj", ".stl", ".ply")
-#: the library's advice on image paths outside the document's folder, and what a shell user does instead
-ALLOW_OUTSIDE_ADVICE = "allow_outside=True"
+#: what a shell user does instead of the library's advice on image paths outside the document's folder
 ALLOW_OUTSIDE_HINT = "use --allow-outside to allow it"
 ALLOW_OUTSIDE_HELP = "allow image paths outside the document's folder"
 
@@ -74,7 +75,7 @@ def main(argv=None) -> int:
         )
     except (OSError, ValueError) as error:
         sys.stderr.write(f"ortho-widgets {args.command}: {error}\n")
-        if args.command == "reconstruct" and ALLOW_OUTSIDE_ADVICE in str(error):
+        if args.command == "reconstruct" and OUTSIDE_ADVICE in str(error):
             sys.stderr.write(f"{ALLOW_OUTSIDE_HINT}\n")
         return 2
 
@@ -123,7 +124,7 @@ def _validate(args) -> int:
         sys.stdout.write(f"{args.document}: not valid\n")
         for problem in problems:
             sys.stdout.write(f"  {problem}\n")
-        if any(ALLOW_OUTSIDE_ADVICE in problem for problem in problems):
+        if any(OUTSIDE_ADVICE in problem for problem in problems):
             sys.stdout.write(f"{ALLOW_OUTSIDE_HINT}\n")
         return 1
     sys.stdout.write(f"{args.document}: valid\n")

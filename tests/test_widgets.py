@@ -6,6 +6,7 @@ from __future__ import annotations
 import asyncio
 import base64
 import io
+import json
 import sys
 from pathlib import Path
 
@@ -816,3 +817,25 @@ def test_fit_reaches_every_shown_canvas_and_toolbar_actions_a_shown_one(studio):
     key(studio.front, "1")  # V1: the side canvas is hidden
     studio.perform("zoom_in")
     assert studio.front.zoom > 1.0
+
+
+def test_load_of_a_file_whose_drawings_lie_outside_its_folder_needs_the_box_ticked(studio, model, tmp_path):
+    drawings = tmp_path / "drawings"
+    drawings.mkdir()
+    data = model.document.to_dict()
+    for view in ("front", "side"):
+        cv2.imwrite(str(drawings / f"{view}.png"), model.document.views[view].pixels[:, :, ::-1])
+        data["views"][view]["image"] = f"../drawings/{view}.png"
+    (tmp_path / "docs").mkdir()
+    path = tmp_path / "docs" / "doc.json"
+    path.write_text(json.dumps(data))
+    model.remove_part("torso")
+    studio.path.value = str(path)
+    assert not studio.load()
+    assert "leaves the document's folder; tick 'Images outside its folder' to allow it" in studio.state.message
+    assert "allow_outside" not in studio.state.message and "torso" not in model.document.part_names
+    studio.allow_outside.value = True
+    assert studio.load() and "loaded" in studio.state.message
+    assert "torso" in model.document.part_names
+    written = cv2.imread(str(drawings / "side.png"), cv2.IMREAD_COLOR)[:, :, ::-1]
+    np.testing.assert_array_equal(model.document.views["side"].pixels, written)

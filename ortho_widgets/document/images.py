@@ -16,6 +16,8 @@ from .errors import DocumentError
 #: the start of an embedded image; the spec allows PNG only
 DATA_URI_PREFIX = "data:image/png;base64,"
 _PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+#: how the error for an image path outside the document's folder ends (the CLI and the studio name their own switch)
+OUTSIDE_ADVICE = "pass allow_outside=True to allow it"
 
 
 def is_data_uri(image: str) -> bool:
@@ -42,7 +44,7 @@ def reference_problem(image, path: str, *, allow_outside: bool) -> str | None:
             return f"{path}: a data: URI must start {DATA_URI_PREFIX!r} (PNG only), got {image[:40]!r}"
         return None
     if not allow_outside and leaves_folder(image):
-        return f"{path}: {image!r} leaves the document's folder; pass allow_outside=True to allow it"
+        return f"{path}: {image!r} leaves the document's folder; {OUTSIDE_ADVICE}"
     return None
 
 

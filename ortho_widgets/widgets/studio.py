@@ -15,7 +15,7 @@ import trimesh
 from ipywidgets import HTML, Button, Checkbox, Dropdown, FileUpload, FloatText, HBox, Layout, Select, Text, VBox
 
 from ..document import Document, DocumentError
-from ..document.images import decode
+from ..document.images import OUTSIDE_ADVICE, decode
 from .canvas import ViewCanvas
 from .preview import Preview3D
 from .shortcuts import ShortcutGuard
@@ -65,6 +65,12 @@ class Studio(VBox):
         self.toolbar = Toolbar(model, self.state, self.perform, preview=self.preview)
         self.status = HTML()
         self.path = Text(value=str(path), description="File", layout=Layout(width="320px"))
+        self.allow_outside = Checkbox(
+            value=False,
+            description="Images outside its folder",
+            tooltip="Load a file whose image paths leave its folder (.., absolute)",
+            indent=False,
+        )
         self.views = HBox(
             [self.front, self.side, self.preview], layout=Layout(align_items="flex-start", flex_flow="row wrap")
         )
@@ -117,9 +123,10 @@ class Studio(VBox):
         """Replace the document with the file :attr:`path` (undoable); False when it cannot be read."""
         path = Path(self.path.value)
         try:
-            doc = Document.load(path)
+            doc = Document.load(path, allow_outside=self.allow_outside.value)
         except (DocumentError, OSError) as problem:
-            self.state.message = f"load: {problem}"
+            advice = f"tick '{self.allow_outside.description}' to allow it"
+            self.state.message = f"load: {problem}".replace(OUTSIDE_ADVICE, advice)
             return False
         if self.model.set_document(doc):
             self.state.message = f"loaded {path}"
@@ -200,7 +207,14 @@ class Studio(VBox):
         prepare.on_click(lambda _: self._offer_download())
         self.download = HTML()
         return VBox(
-            [HTML("<b>Files</b>"), self.path, HBox([save, load]), HBox([self.export_format, prepare]), self.download]
+            [
+                HTML("<b>Files</b>"),
+                self.path,
+                HBox([save, load]),
+                self.allow_outside,
+                HBox([self.export_format, prepare]),
+                self.download,
+            ]
         )
 
     # -- reactions ------------------------------------------------------------------------------------
