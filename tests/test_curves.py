@@ -5,6 +5,7 @@ import pytest
 
 from ortho_widgets.geometry.curves import (
     SkeletonCurve,
+    SkeletonCurves,
     remove_coincident,
     rotation_minimizing_frames,
 )
@@ -49,6 +50,24 @@ def test_tangents_are_unit_and_match_finite_differences():
     secant = np.diff(positions, axis=0)
     secant /= np.linalg.norm(secant, axis=1, keepdims=True)
     assert np.min(np.sum(secant * tangents[:-1], axis=1)) > 0.99
+
+
+def test_a_curve_samples_the_same_bit_for_bit_alone_and_anywhere_in_a_batch():
+    # the reactive model re-runs one part alone and promises a full run's result: a curve's samples may not
+    # depend on the curves before it (their arc lengths, its index). The turn-back's middle sample lies on the
+    # turn, where the tangent's sign is round-off
+    rng = np.random.default_rng(3)
+    turn = np.array([[0.66, 1.35, 0.59], [0.6574, 1.35, 0.59], [0.66, 1.35, 0.59]])
+    others = [np.cumsum(rng.normal(size=(n, 3)) * 7.0, axis=0) for n in rng.integers(2, 9, size=20)]
+    t = np.linspace(0.0, 1.0, 5)
+    alone = SkeletonCurves([turn]).evaluate(t)
+    for place in (0, 3, 8, 20):
+        batch = SkeletonCurves(others[:place] + [turn] + others[place:]).evaluate(t)
+        for got, want in zip(batch, alone, strict=True):
+            assert np.array_equal(got[place], want[0])
+    for index, points in enumerate(others):
+        for got, want in zip(SkeletonCurves(others).evaluate(t), SkeletonCurve(points).evaluate(t), strict=True):
+            assert np.array_equal(got[index], want)
 
 
 def test_coincident_key_points_are_dropped_and_refused_when_left():

@@ -119,12 +119,10 @@ def test_an_erosion_dab_is_ignored_so_the_model_matches_a_full_run():
         np.testing.assert_allclose(model.parts[name].vertices, mesh.vertices, atol=1e-9, err_msg=name)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known: with 5 sections of 5 vertices, a part re-run alone by the model is bounded by the outline "
-    "differently from the same part in a full run (0.16 units; 4 of 1305 fuzzed edit sequences); not found yet",
-)
 def test_a_one_part_update_of_the_model_equals_a_full_run_at_a_coarse_resolution():
+    # a skeleton that stops and turns back, with its turn on the middle one of 5 samples: where the sample fell
+    # (a hair before or after the turn) depended on the part's place among the others, which rounded its arc
+    # fractions, so the section there faced the other way when the model re-ran the part alone (0.16 units)
     from ortho_widgets.model import Model
 
     case = json.loads((Path(__file__).parent / "data" / "fuzz_model_mismatch.json").read_text())

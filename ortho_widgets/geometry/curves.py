@@ -119,12 +119,23 @@ class SkeletonCurves:
         within = np.zeros((n_seg, len(_DENSE_LOCAL)))
         steps.cumsum(axis=1, out=within[:, 1:])
         curve = np.arange(len(sets)).repeat(self.segments)
-        before = within[:, -1].cumsum() - within[:, -1]
-        arc = (before - before[self._first][curve])[:, None] + within  # (segments, D + 1), from each curve's start
+        order = np.arange(n_seg) - self._first.repeat(self.segments)  # each segment's place in its curve
+        # each curve's arc length summed from its own start, alone: a sum over the batch would round a curve's
+        # by the curves before it, and a part would sample differently as other parts are added or removed
+        totals = np.zeros((len(sets), int(self.segments.max())))  # (c, most segments) segment lengths, 0-padded
+        totals[curve, order] = within[:, -1]
+        before = np.zeros_like(totals)
+        totals[:, :-1].cumsum(axis=1, out=before[:, 1:])
+        arc = before[curve, order][:, None] + within  # (segments, D + 1), from each curve's start
         self.lengths = arc[self._first + self.segments - 1, -1]
-        # one monotone table for every curve: curve index + arc fraction -> segment index + local parameter
-        self._key = (curve[:, None] + arc / self.lengths[curve][:, None] * (1.0 - 1e-12)).ravel()
-        self._parameter = (np.arange(n_seg)[:, None] + _DENSE_LOCAL).ravel()
+        # one sorted table for every curve, (curve index, arc fraction) pairs as complex numbers, which numpy
+        # orders lexicographically: exact, where curve index + fraction rounds the fraction to the index's
+        # precision (the same part sampled differently at another place in the batch)
+        self._fraction = (arc / self.lengths[curve][:, None]).ravel()  # (segments * (D + 1),)
+        self._key = np.empty(arc.size, np.complex128)
+        self._key.real, self._key.imag = curve.repeat(arc.shape[1]), self._fraction
+        #: (c,) each curve's last table entry but one: the start of the interval a fraction of 1 falls in
+        self._last = (self._first + self.segments) * arc.shape[1] - 2
         self._arc = arc
 
     def __len__(self) -> int:
@@ -132,17 +143,21 @@ class SkeletonCurves:
 
     def evaluate(self, t):
         """(m,) arc-length fractions -> ((c, m, d) positions, (c, m, d) unit tangents) of every curve."""
-        t = np.asarray(t, dtype=np.float64)
-        c = len(self)
         # (np.minimum/np.maximum: ndarray.clip's Python wrapper costs more)
-        query = (np.arange(c)[:, None] + np.minimum(np.maximum(t, 0.0), 1.0) * (1.0 - 1e-12)).ravel()
-        g = np.interp(query, self._key, self._parameter)
-        curve = np.arange(c).repeat(len(t))
-        lowest, highest = self._first.take(curve), (self._first + self.segments - 1).take(curve)
-        segment = np.minimum(np.maximum(np.floor(g).astype(np.intp), lowest), highest)
+        t = np.minimum(np.maximum(np.asarray(t, dtype=np.float64), 0.0), 1.0)
+        c, m = len(self), len(t)
+        query = np.empty((c, m), np.complex128)
+        query.real, query.imag = np.arange(c)[:, None], t
+        # each query's table interval [entry, entry + 1] among its curve's rows (side="right": past the shared
+        # entry of two segments' common end, so an interval never spans two segments), in which the arc
+        # fraction maps linearly to the segment's local parameter
+        entry = np.minimum(self._key.searchsorted(query.ravel(), side="right") - 1, self._last.repeat(m))
+        low, high = self._fraction.take(entry), self._fraction.take(entry + 1)
+        segment, step = np.divmod(entry, self.DENSITY + 1)
+        local = (step + (query.imag.ravel() - low) / (high - low)) / self.DENSITY
         # (rows by take: numpy's fancy indexing of rows is several times slower)
         control = self._control.take(segment, axis=1)
-        position, derivative = hermite_segments(*control, self._h.take(segment), g - segment)
+        position, derivative = hermite_segments(*control, self._h.take(segment), local)
         speed = norm(derivative, axis=1, keepdims=True)
         shape = (c, len(t), position.shape[1])
         return position.reshape(shape), (derivative / np.maximum(speed, 1e-300)).reshape(shape)
