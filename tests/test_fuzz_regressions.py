@@ -137,3 +137,29 @@ def test_a_one_part_update_of_the_model_equals_a_full_run_at_a_coarse_resolution
     full = reconstruct(model.document, **case["options"])
     for part, mesh in full.parts.items():
         np.testing.assert_allclose(model.parts[part].vertices, mesh.vertices, atol=1e-9, err_msg=part)
+
+
+def test_an_erosion_stroke_where_the_skeleton_turns_back_is_ignored_with_a_warning():
+    # the skeleton turns back at both ends, so the tube rings next to each end lie beyond it: re-spacing them up to
+    # the stroke divided by their span, floored at 1e-12, and put them 10^15 units out (the cap then fell back to
+    # planar, after an overflow in the cotangent weights)
+    front = [[417, 172], [417, 173], [405, 187], [417, 172], [437, 177]]
+    side = [[410, 172], [410, 174], [410, 188], [410, 173], [410, 176]]
+    strokes = [
+        ("side", [[442, 144], [454, 162], [452, 191], [455, 211], [431, 216], [413, 225], [394, 226], [374, 208]]),
+        ("front", [[56, 350], [109, 319], [99, 348], [78, 320], [92, 348], [144, 327]]),
+    ]
+    result = reconstruct(on_drawings("female", front, side, strokes))
+    assert closed_outward_finite(result)
+    assert any("its skeleton turns back near that end" in w for w in result.warnings)
+
+
+def test_an_erosion_stroke_where_the_skeleton_turns_back_sizes_no_absurd_array():
+    # the same on a three-sample skeleton that doubles back in the front view: the re-spaced tube, 10^9 units out,
+    # passed the fold check here (by round-off), and the outline bound then asked for 1.92 TiB (MemoryError)
+    case = json.loads((Path(__file__).parent / "data" / "fuzz_erosion_turning_back.json").read_text())
+    data = Document.load(DRAWINGS[case["drawings"]]).to_dict()
+    data["parts"] = case["parts"]
+    result = reconstruct(Document.from_dict(data, base_dir=DRAWINGS[case["drawings"]].parent), **case["options"])
+    assert closed_outward_finite(result)
+    assert any("its skeleton turns back near that end" in w for w in result.warnings)

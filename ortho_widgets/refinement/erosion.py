@@ -33,7 +33,9 @@ a cut into the tube. Its cap is the end nearest to the stroke (:func:`nearest_en
    the tube: the cap between the meridians is the smoothest surface through them.
 
 A result with a flipped or degenerate face falls back to the guess, and a guess with one to the planar
-cap, each with a warning. Points are pixels of their view (x right, y down); geometry in world units.
+cap, each with a warning; an end where the skeleton turns back (a tube ring to be re-spaced lies beyond the
+end ring or behind the deepest one) keeps its planar cap, with a warning. Points are pixels of their view
+(x right, y down); geometry in world units.
 """
 
 from __future__ import annotations
@@ -406,17 +408,18 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
     ring_spacing = 2.0 * np.pi * float(np.mean(np.linalg.norm(rings[[0, -1]] - centres[[0, -1], None], axis=-1))) / ring
     spacing = min(spacing, ring_spacing)
     steps = [1 if end is None else _steps(end, spacing, settings) for end in ends]
-    faces = capped_tube_faces(samples, ring, steps[0], steps[1])
     guess = rings.copy()
     caps, regions, flat, handles, targets = [], [], [], [], []
     start = samples * ring
     for which, end in enumerate(ends):
-        if end is None:
+        built = None if end is None else _guess_end(end, guess, steps[which], spacing, settings, part.name, warnings)
+        if built is None:  # a planar fan around the end's centre
+            ends[which], steps[which] = None, 1
             caps.append(centres[[0, -1][which]][None])
             regions.append(None)
             start += 1
             continue
-        cap, tube_rings, pinned = _guess_end(end, guess, steps[which], spacing, settings, part.name, warnings)
+        cap, tube_rings, pinned = built
         caps.append(cap)
         tube = (tube_rings[:, None] * ring + np.arange(ring)[None]).ravel()
         regions.append(np.concatenate((tube, start + np.arange(len(cap)))))
@@ -425,6 +428,9 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
         handles.append(np.where(index >= 0, start + index, end.order[0] * ring + (-1 - index)))
         targets.append(target)
         start += len(cap)
+    if not any(ends):
+        return mesh, warnings
+    faces = capped_tube_faces(samples, ring, steps[0], steps[1])
     vertices = np.concatenate([guess.reshape(-1, 3)] + caps)
     region = np.concatenate([r for r in regions if r is not None])
     handles = np.concatenate(handles).astype(np.intp)
@@ -563,6 +569,7 @@ def _guess_end(
 
     Returns
     -------
+    None when the tube does not run inward from the end (``guess`` untouched, a warning), else
     cap : ((steps - 1) * ring + 1, 3) float, the new rings and the centre
     tube_rings : ring indices re-spaced (the region of interest in the tube)
     handles : ((h,) int, (h, 3) float) indices and targets: an index ``i >= 0`` is vertex i of ``cap``,
@@ -571,19 +578,24 @@ def _guess_end(
     ring = len(end.rim)
     scale, height = _blend(end, steps)
     rim_height = height[0]
-    heights = np.einsum("irj,j->ir", guess[end.order] - end.origin, end.outward)  # (samples, ring), <= 0
+    heights = np.einsum("irj,j->ir", guess[end.order] - end.origin, end.outward)  # (samples, ring)
     needed = max(0.0, -rim_height.min()) + settings.cap_margin_rings * spacing
     deep = np.flatnonzero(heights.max(axis=1) <= -needed)
     half = len(end.order) // 2
-    base = int(deep[0]) if deep.size else half
-    if base > half:
-        base = half
+    base = max(min(int(deep[0]) if deep.size else half, half), 1)
+    # each re-spaced ring keeps its share of the way from the base ring up to the rim, which it must lie between: a
+    # tube that turns back near the end (a ring beyond the rim, or behind the base ring) had its stretch multiplied
+    rise = heights[:base] - heights[base]  # (base, ring), the rim's first
+    if not (np.all(rise[0] > 0.0) and np.all((rise >= 0.0) & (rise <= rise[0]))):
+        warnings.append(
+            f"part {name!r}: its erosion stroke is ignored: its skeleton turns back near that end, so the tube "
+            "there does not run inward from the end; the cap is left planar"
+        )
+        return None
+    if deep.size and deep[0] > half:
         warnings.append(f"part {name!r}: its erosion stroke cuts deeper than half the part; only that half is edited")
-    base = max(base, 1)
-    floor = heights[base] + 0.25 * spacing
-    rim_height = np.maximum(rim_height, floor)
-    span = np.maximum(heights[0] - heights[base], 1e-12)
-    moved = heights[base] + (heights[:base] - heights[base]) * (rim_height - heights[base]) / span
+    rim_height = np.maximum(rim_height, heights[base] + 0.25 * spacing)
+    moved = heights[base] + rise / rise[0] * (rim_height - heights[base])
     guess[end.order[:base]] += (moved - heights[:base])[..., None] * end.outward
     cap = end.origin + scale[1:-1, :, None] * end.rim[None] + height[1:-1, :, None] * end.outward
     apex = end.origin + float(np.mean(height[-1])) * end.outward
