@@ -90,6 +90,18 @@ def test_an_erosion_stroke_magnified_by_an_end_on_view_is_held_to_the_parts_size
     assert np.abs(eroded.parts["fz"].vertices).max() < 2.0
 
 
+def test_an_erosion_stroke_is_held_to_its_ends_half_width_in_its_view_not_to_its_depth():
+    # the part recedes in depth, and its first end ring is 0.22 units from its centre in the front view but 1.31 in
+    # depth: 3 radii counted in that depth let the stroke, drawn across the page, raise a cap 3.7 units high
+    # (drawings 1.2 units across)
+    stroke = [[42, 447], [206, 433], [258, 372], [420, 317]]
+    doc = on_drawings("female", [[338, 132], [414, 72]], [[20, 132], [328, 72]], [("front", stroke)])
+    result = reconstruct(doc)
+    assert closed_outward_finite(result)
+    assert any("its heights are scaled down" in w for w in result.warnings)
+    assert np.abs(result.parts["fz"].vertices).max() < 2.0
+
+
 def test_an_erosion_stroke_far_from_both_ends_is_ignored_with_a_warning():
     doc = on_drawings("sample", [[280, 100], [280, 60]], [[287, 100], [287, 60]], [("front", [[60, 500], [100, 480]])])
     result = reconstruct(doc)

@@ -323,16 +323,14 @@ def _steps(end: _End, spacing: float, settings: RefinementSettings) -> int:
     return int(np.clip(np.ceil(longest / max(spacing, 1e-12)), settings.cap_rings_min, settings.cap_rings_max))
 
 
-def _profiles_of(
-    end: _End, strokes: dict, cameras, lateral_axes: dict, reach: float, name: str, warnings: list
-) -> None:
+def _profiles_of(end: _End, strokes: dict, cameras, lateral_axes: dict, reach: dict, name: str, warnings: list) -> None:
     """Fill ``end.profiles`` from the strokes chosen for this end (view -> (n, 2) pixels).
 
-    ``reach`` : world units; a profile reaching further out of the end (a view that sees the end nearly
+    ``reach`` : view -> world units; a profile reaching further out of the end (a view that sees the end nearly
     end-on magnifies its heights) is scaled down to it.
     """
     for view, points in strokes.items():
-        lateral = lateral_axes[view]
+        lateral, most = lateral_axes[view], reach[view]
         xh = stroke_to_cap_frame(points, cameras[view], end.origin, lateral, end.outward)
         if xh is None:
             warnings.append(
@@ -348,12 +346,12 @@ def _profiles_of(
             )
             continue
         tallest = max(float(np.max(half[:, 1])) for half in (right, left) if half is not None)
-        if tallest > reach:
+        if tallest > most:
             warnings.append(
-                f"part {name!r}: its erosion stroke in the {view} view reaches {tallest / reach:.1f} times further "
+                f"part {name!r}: its erosion stroke in the {view} view reaches {tallest / most:.1f} times further "
                 "out of the end than its radii allow; its heights are scaled down"
             )
-            right, left = (None if half is None else half * [1.0, reach / tallest] for half in (right, left))
+            right, left = (None if half is None else half * [1.0, most / tallest] for half in (right, left))
         along = end.rim @ lateral
         rims = (max(along.max(), 1e-12), max(-along.min(), 1e-12))
         apex = (right if right is not None else left)[-1, 1]
@@ -388,10 +386,16 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
     centres = geometry.positions
     samples = len(centres)
     rings = np.asarray(mesh.vertices[: samples * ring]).reshape(samples, ring, 3)
-    reach = settings.erosion_reach * np.linalg.norm(rings[[0, -1]] - centres[[0, -1], None], axis=-1).max(axis=1)
+    lateral_axes = {view: getattr(skeletons, f"m_{view}")[index] for view in VIEW_NAMES}
+    # (2, ring, 3) the end rings' offsets; a stroke's reach counts the half-widths its own view sees of the end
+    # (a section's largest radius may lie in depth, which that view does not see)
+    rims = rings[[0, -1]] - centres[[0, -1], None]
+    reach = {
+        view: settings.erosion_reach * np.abs(np.einsum("erj,ej->er", rims, axes[[0, -1]])).max(axis=1)
+        for view, axes in lateral_axes.items()
+    }
     chosen = _strokes_by_end(part, cameras, centres, reach, warnings)
     ends = []
-    lateral_axes = {view: getattr(skeletons, f"m_{view}")[index] for view in VIEW_NAMES}
     for which, strokes in enumerate(chosen):
         if not strokes:
             ends.append(None)
@@ -399,7 +403,7 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
         end = _End(which, rings, centres, geometry.tangents)
         sample = end.order[0]
         axes = {v: a[sample] for v, a in lateral_axes.items()}
-        _profiles_of(end, strokes, cameras, axes, reach[which], part.name, warnings)
+        _profiles_of(end, strokes, cameras, axes, {v: r[which] for v, r in reach.items()}, part.name, warnings)
         ends.append(end if end.profiles else None)
     if not any(ends):
         return mesh, warnings
@@ -529,7 +533,8 @@ def smooth_stroke(points, *, spacing: float = 1.0, sigma: float = 2.0) -> np.nda
 def _strokes_by_end(part, cameras, centres, reach, warnings) -> list:
     """[first end, last end]: view -> the (n, 2) pixels of the longest erosion stroke of that view nearest it.
 
-    ``reach`` : (2,) world distances; a stroke that comes no nearer than that to its end's centre is ignored.
+    ``reach`` : view -> (2,) world distances; a stroke that comes no nearer than that to its end's centre is
+    ignored.
     """
     chosen = [{}, {}]
     lengths = [{}, {}]
@@ -545,7 +550,7 @@ def _strokes_by_end(part, cameras, centres, reach, warnings) -> list:
         ends = cameras[stroke.view].project(centres[[0, -1]])
         which = nearest_end(points, ends)
         nearest = float(np.min(np.linalg.norm(points - ends[which], axis=1)))
-        if nearest > reach[which] * cameras[stroke.view].pixels_per_unit:
+        if nearest > reach[stroke.view][which] * cameras[stroke.view].pixels_per_unit:
             warnings.append(
                 f"part {part.name!r}: an erosion stroke in the {stroke.view} view is ignored: it passes no nearer "
                 f"than {nearest:.0f} px to either end of the part"

@@ -57,8 +57,9 @@ class RefinementSettings:
     cap_rings_min, cap_rings_max : rings of a deformed cap between its rim and its apex
     cap_margin_rings : tube rings above the deepest cut that the Laplacian editing may still move
     erosion_reach : an erosion stroke shapes the end it is nearest to only when it comes within this many of
-        that end's radii of the end's centre (in its view), and its cap reaches at most this many radii out
-        of the end (a view that sees the end nearly end-on magnifies a stroke's heights)
+        that end's half-widths in the stroke's view (its outline there) of the end's centre, and its cap
+        reaches at most this many of them out of the end (a view that sees the end nearly end-on magnifies a
+        stroke's heights)
     """
 
     region_share: float = 0.2
