@@ -175,3 +175,39 @@ def test_an_erosion_stroke_where_the_skeleton_turns_back_sizes_no_absurd_array()
     result = reconstruct(Document.from_dict(data, base_dir=DRAWINGS[case["drawings"]].parent), **case["options"])
     assert closed_outward_finite(result)
     assert any("its skeleton turns back near that end" in w for w in result.warnings)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known: not the erosion cap (its editing folds, the cap is left planar) but the tube before it. The "
+    "skeleton doubles back across the paper and passes near the stroke halfway, so 17 of its 40 samples count as "
+    "cap (cap_samples) and lose their front edges; there the Eq. 5 fit meets the side view's floors behind the other "
+    "part through the semi-axis that view sees at cos 0.13 (the other's base value is 0) and carries that trend on "
+    "to the end: the mesh reaches 4.1 units out (1.6 without the stroke). Left for the fit (refinement/fit.py): "
+    "erosion_reach bounds only the cap's profile",
+)
+def test_an_erosion_stroke_halfway_along_a_skeleton_that_doubles_back_leaves_its_tube_the_drawings_size():
+    data = Document.load(DRAWINGS["sample"]).to_dict()
+    stroke = [[239, 196], [295, 203], [252, 188], [249, 207], [220, 256], [248, 217], [289, 223], [274, 224]]
+    paper = {"view": "front", "kind": "background", "points": [[560, 0], [402, 222], [218, 510], [125, 560]]}
+    data["parts"] = [
+        {
+            "name": "fz",
+            "alignment": {
+                "front": [[470, 499], [497, 23], [173, 541], [74, 336]],
+                "side": [[470, 499], [245, 23], [2, 541], [51, 336]],
+            },
+            "erosions": [{"view": "front", "points": stroke}],
+            "marks": [{**paper, "width": 47.1}],
+        },
+        {
+            "name": "other",
+            "alignment": {
+                "front": [[183, 262], [177, 364], [183, 262], [177, 364], [183, 262]],
+                "side": [[498, 262], [484, 364], [13, 262], [20, 364], [331, 262]],
+            },
+        },
+    ]
+    result = reconstruct(Document.from_dict(data, base_dir=DRAWINGS["sample"].parent))
+    assert closed_outward_finite(result)
+    assert np.abs(result.parts["fz"].vertices).max() < 2.0
