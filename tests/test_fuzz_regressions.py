@@ -90,6 +90,18 @@ def test_an_erosion_stroke_magnified_by_an_end_on_view_is_held_to_the_parts_size
     assert np.abs(eroded.parts["fz"].vertices).max() < 2.0
 
 
+def test_an_erosion_stroke_is_held_to_its_ends_half_width_in_its_view_not_to_its_depth():
+    # the part recedes in depth, and its first end ring is 0.22 units from its centre in the front view but 1.31 in
+    # depth: 3 radii counted in that depth let the stroke, drawn across the page, raise a cap 3.7 units high
+    # (drawings 1.2 units across)
+    stroke = [[42, 447], [206, 433], [258, 372], [420, 317]]
+    doc = on_drawings("female", [[338, 132], [414, 72]], [[20, 132], [328, 72]], [("front", stroke)])
+    result = reconstruct(doc)
+    assert closed_outward_finite(result)
+    assert any("its heights are scaled down" in w for w in result.warnings)
+    assert np.abs(result.parts["fz"].vertices).max() < 2.0
+
+
 def test_an_erosion_stroke_far_from_both_ends_is_ignored_with_a_warning():
     doc = on_drawings("sample", [[280, 100], [280, 60]], [[287, 100], [287, 60]], [("front", [[60, 500], [100, 480]])])
     result = reconstruct(doc)
@@ -135,3 +147,65 @@ def test_a_one_part_update_of_the_model_equals_a_full_run_at_a_coarse_resolution
     full = reconstruct(model.document, **case["options"])
     for part, mesh in full.parts.items():
         np.testing.assert_allclose(model.parts[part].vertices, mesh.vertices, atol=1e-9, err_msg=part)
+
+
+def test_an_erosion_stroke_where_the_skeleton_turns_back_is_ignored_with_a_warning():
+    # the skeleton turns back at both ends, so the tube rings next to each end lie beyond it: re-spacing them up to
+    # the stroke divided by their span, floored at 1e-12, and put them 10^15 units out (the cap then fell back to
+    # planar, after an overflow in the cotangent weights)
+    front = [[417, 172], [417, 173], [405, 187], [417, 172], [437, 177]]
+    side = [[410, 172], [410, 174], [410, 188], [410, 173], [410, 176]]
+    strokes = [
+        ("side", [[442, 144], [454, 162], [452, 191], [455, 211], [431, 216], [413, 225], [394, 226], [374, 208]]),
+        ("front", [[56, 350], [109, 319], [99, 348], [78, 320], [92, 348], [144, 327]]),
+    ]
+    result = reconstruct(on_drawings("female", front, side, strokes))
+    assert closed_outward_finite(result)
+    assert any("its skeleton turns back near that end" in w for w in result.warnings)
+
+
+def test_an_erosion_stroke_where_the_skeleton_turns_back_sizes_no_absurd_array():
+    # the same on a three-sample skeleton that doubles back in the front view: the re-spaced tube, 10^9 units out,
+    # passed the fold check here (by round-off), and the outline bound then asked for 1.92 TiB (MemoryError)
+    case = json.loads((Path(__file__).parent / "data" / "fuzz_erosion_turning_back.json").read_text())
+    data = Document.load(DRAWINGS[case["drawings"]]).to_dict()
+    data["parts"] = case["parts"]
+    result = reconstruct(Document.from_dict(data, base_dir=DRAWINGS[case["drawings"]].parent), **case["options"])
+    assert closed_outward_finite(result)
+    assert any("its skeleton turns back near that end" in w for w in result.warnings)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known: not the erosion cap (its editing folds, the cap is left planar) but the tube before it. The "
+    "skeleton doubles back across the paper and passes near the stroke halfway, so 17 of its 40 samples count as "
+    "cap (cap_samples) and lose their front edges; there the Eq. 5 fit meets the side view's floors behind the other "
+    "part through the semi-axis that view sees at cos 0.13 (the other's base value is 0) and carries that trend on "
+    "to the end: the mesh reaches 4.1 units out (1.6 without the stroke). Left for the fit (refinement/fit.py): "
+    "erosion_reach bounds only the cap's profile",
+)
+def test_an_erosion_stroke_halfway_along_a_skeleton_that_doubles_back_leaves_its_tube_the_drawings_size():
+    data = Document.load(DRAWINGS["sample"]).to_dict()
+    stroke = [[239, 196], [295, 203], [252, 188], [249, 207], [220, 256], [248, 217], [289, 223], [274, 224]]
+    paper = {"view": "front", "kind": "background", "points": [[560, 0], [402, 222], [218, 510], [125, 560]]}
+    data["parts"] = [
+        {
+            "name": "fz",
+            "alignment": {
+                "front": [[470, 499], [497, 23], [173, 541], [74, 336]],
+                "side": [[470, 499], [245, 23], [2, 541], [51, 336]],
+            },
+            "erosions": [{"view": "front", "points": stroke}],
+            "marks": [{**paper, "width": 47.1}],
+        },
+        {
+            "name": "other",
+            "alignment": {
+                "front": [[183, 262], [177, 364], [183, 262], [177, 364], [183, 262]],
+                "side": [[498, 262], [484, 364], [13, 262], [20, 364], [331, 262]],
+            },
+        },
+    ]
+    result = reconstruct(Document.from_dict(data, base_dir=DRAWINGS["sample"].parent))
+    assert closed_outward_finite(result)
+    assert np.abs(result.parts["fz"].vertices).max() < 2.0

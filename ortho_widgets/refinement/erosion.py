@@ -33,7 +33,9 @@ a cut into the tube. Its cap is the end nearest to the stroke (:func:`nearest_en
    the tube: the cap between the meridians is the smoothest surface through them.
 
 A result with a flipped or degenerate face falls back to the guess, and a guess with one to the planar
-cap, each with a warning. Points are pixels of their view (x right, y down); geometry in world units.
+cap, each with a warning; an end where the skeleton turns back (a tube ring to be re-spaced lies beyond the
+end ring or behind the deepest one) keeps its planar cap, with a warning. Points are pixels of their view
+(x right, y down); geometry in world units.
 """
 
 from __future__ import annotations
@@ -321,16 +323,14 @@ def _steps(end: _End, spacing: float, settings: RefinementSettings) -> int:
     return int(np.clip(np.ceil(longest / max(spacing, 1e-12)), settings.cap_rings_min, settings.cap_rings_max))
 
 
-def _profiles_of(
-    end: _End, strokes: dict, cameras, lateral_axes: dict, reach: float, name: str, warnings: list
-) -> None:
+def _profiles_of(end: _End, strokes: dict, cameras, lateral_axes: dict, reach: dict, name: str, warnings: list) -> None:
     """Fill ``end.profiles`` from the strokes chosen for this end (view -> (n, 2) pixels).
 
-    ``reach`` : world units; a profile reaching further out of the end (a view that sees the end nearly
+    ``reach`` : view -> world units; a profile reaching further out of the end (a view that sees the end nearly
     end-on magnifies its heights) is scaled down to it.
     """
     for view, points in strokes.items():
-        lateral = lateral_axes[view]
+        lateral, most = lateral_axes[view], reach[view]
         xh = stroke_to_cap_frame(points, cameras[view], end.origin, lateral, end.outward)
         if xh is None:
             warnings.append(
@@ -346,12 +346,12 @@ def _profiles_of(
             )
             continue
         tallest = max(float(np.max(half[:, 1])) for half in (right, left) if half is not None)
-        if tallest > reach:
+        if tallest > most:
             warnings.append(
-                f"part {name!r}: its erosion stroke in the {view} view reaches {tallest / reach:.1f} times further "
+                f"part {name!r}: its erosion stroke in the {view} view reaches {tallest / most:.1f} times further "
                 "out of the end than its radii allow; its heights are scaled down"
             )
-            right, left = (None if half is None else half * [1.0, reach / tallest] for half in (right, left))
+            right, left = (None if half is None else half * [1.0, most / tallest] for half in (right, left))
         along = end.rim @ lateral
         rims = (max(along.max(), 1e-12), max(-along.min(), 1e-12))
         apex = (right if right is not None else left)[-1, 1]
@@ -386,10 +386,16 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
     centres = geometry.positions
     samples = len(centres)
     rings = np.asarray(mesh.vertices[: samples * ring]).reshape(samples, ring, 3)
-    reach = settings.erosion_reach * np.linalg.norm(rings[[0, -1]] - centres[[0, -1], None], axis=-1).max(axis=1)
+    lateral_axes = {view: getattr(skeletons, f"m_{view}")[index] for view in VIEW_NAMES}
+    # (2, ring, 3) the end rings' offsets; a stroke's reach counts the half-widths its own view sees of the end
+    # (a section's largest radius may lie in depth, which that view does not see)
+    rims = rings[[0, -1]] - centres[[0, -1], None]
+    reach = {
+        view: settings.erosion_reach * np.abs(np.einsum("erj,ej->er", rims, axes[[0, -1]])).max(axis=1)
+        for view, axes in lateral_axes.items()
+    }
     chosen = _strokes_by_end(part, cameras, centres, reach, warnings)
     ends = []
-    lateral_axes = {view: getattr(skeletons, f"m_{view}")[index] for view in VIEW_NAMES}
     for which, strokes in enumerate(chosen):
         if not strokes:
             ends.append(None)
@@ -397,7 +403,7 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
         end = _End(which, rings, centres, geometry.tangents)
         sample = end.order[0]
         axes = {v: a[sample] for v, a in lateral_axes.items()}
-        _profiles_of(end, strokes, cameras, axes, reach[which], part.name, warnings)
+        _profiles_of(end, strokes, cameras, axes, {v: r[which] for v, r in reach.items()}, part.name, warnings)
         ends.append(end if end.profiles else None)
     if not any(ends):
         return mesh, warnings
@@ -406,17 +412,18 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
     ring_spacing = 2.0 * np.pi * float(np.mean(np.linalg.norm(rings[[0, -1]] - centres[[0, -1], None], axis=-1))) / ring
     spacing = min(spacing, ring_spacing)
     steps = [1 if end is None else _steps(end, spacing, settings) for end in ends]
-    faces = capped_tube_faces(samples, ring, steps[0], steps[1])
     guess = rings.copy()
     caps, regions, flat, handles, targets = [], [], [], [], []
     start = samples * ring
     for which, end in enumerate(ends):
-        if end is None:
+        built = None if end is None else _guess_end(end, guess, steps[which], spacing, settings, part.name, warnings)
+        if built is None:  # a planar fan around the end's centre
+            ends[which], steps[which] = None, 1
             caps.append(centres[[0, -1][which]][None])
             regions.append(None)
             start += 1
             continue
-        cap, tube_rings, pinned = _guess_end(end, guess, steps[which], spacing, settings, part.name, warnings)
+        cap, tube_rings, pinned = built
         caps.append(cap)
         tube = (tube_rings[:, None] * ring + np.arange(ring)[None]).ravel()
         regions.append(np.concatenate((tube, start + np.arange(len(cap)))))
@@ -425,6 +432,9 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
         handles.append(np.where(index >= 0, start + index, end.order[0] * ring + (-1 - index)))
         targets.append(target)
         start += len(cap)
+    if not any(ends):
+        return mesh, warnings
+    faces = capped_tube_faces(samples, ring, steps[0], steps[1])
     vertices = np.concatenate([guess.reshape(-1, 3)] + caps)
     region = np.concatenate([r for r in regions if r is not None])
     handles = np.concatenate(handles).astype(np.intp)
@@ -523,7 +533,8 @@ def smooth_stroke(points, *, spacing: float = 1.0, sigma: float = 2.0) -> np.nda
 def _strokes_by_end(part, cameras, centres, reach, warnings) -> list:
     """[first end, last end]: view -> the (n, 2) pixels of the longest erosion stroke of that view nearest it.
 
-    ``reach`` : (2,) world distances; a stroke that comes no nearer than that to its end's centre is ignored.
+    ``reach`` : view -> (2,) world distances; a stroke that comes no nearer than that to its end's centre is
+    ignored.
     """
     chosen = [{}, {}]
     lengths = [{}, {}]
@@ -539,7 +550,7 @@ def _strokes_by_end(part, cameras, centres, reach, warnings) -> list:
         ends = cameras[stroke.view].project(centres[[0, -1]])
         which = nearest_end(points, ends)
         nearest = float(np.min(np.linalg.norm(points - ends[which], axis=1)))
-        if nearest > reach[which] * cameras[stroke.view].pixels_per_unit:
+        if nearest > reach[stroke.view][which] * cameras[stroke.view].pixels_per_unit:
             warnings.append(
                 f"part {part.name!r}: an erosion stroke in the {stroke.view} view is ignored: it passes no nearer "
                 f"than {nearest:.0f} px to either end of the part"
@@ -563,6 +574,7 @@ def _guess_end(
 
     Returns
     -------
+    None when the tube does not run inward from the end (``guess`` untouched, a warning), else
     cap : ((steps - 1) * ring + 1, 3) float, the new rings and the centre
     tube_rings : ring indices re-spaced (the region of interest in the tube)
     handles : ((h,) int, (h, 3) float) indices and targets: an index ``i >= 0`` is vertex i of ``cap``,
@@ -571,19 +583,24 @@ def _guess_end(
     ring = len(end.rim)
     scale, height = _blend(end, steps)
     rim_height = height[0]
-    heights = np.einsum("irj,j->ir", guess[end.order] - end.origin, end.outward)  # (samples, ring), <= 0
+    heights = np.einsum("irj,j->ir", guess[end.order] - end.origin, end.outward)  # (samples, ring)
     needed = max(0.0, -rim_height.min()) + settings.cap_margin_rings * spacing
     deep = np.flatnonzero(heights.max(axis=1) <= -needed)
     half = len(end.order) // 2
-    base = int(deep[0]) if deep.size else half
-    if base > half:
-        base = half
+    base = max(min(int(deep[0]) if deep.size else half, half), 1)
+    # each re-spaced ring keeps its share of the way from the base ring up to the rim, which it must lie between: a
+    # tube that turns back near the end (a ring beyond the rim, or behind the base ring) had its stretch multiplied
+    rise = heights[:base] - heights[base]  # (base, ring), the rim's first
+    if not (np.all(rise[0] > 0.0) and np.all((rise >= 0.0) & (rise <= rise[0]))):
+        warnings.append(
+            f"part {name!r}: its erosion stroke is ignored: its skeleton turns back near that end, so the tube "
+            "there does not run inward from the end; the cap is left planar"
+        )
+        return None
+    if deep.size and deep[0] > half:
         warnings.append(f"part {name!r}: its erosion stroke cuts deeper than half the part; only that half is edited")
-    base = max(base, 1)
-    floor = heights[base] + 0.25 * spacing
-    rim_height = np.maximum(rim_height, floor)
-    span = np.maximum(heights[0] - heights[base], 1e-12)
-    moved = heights[base] + (heights[:base] - heights[base]) * (rim_height - heights[base]) / span
+    rim_height = np.maximum(rim_height, heights[base] + 0.25 * spacing)
+    moved = heights[base] + rise / rise[0] * (rim_height - heights[base])
     guess[end.order[:base]] += (moved - heights[:base])[..., None] * end.outward
     cap = end.origin + scale[1:-1, :, None] * end.rim[None] + height[1:-1, :, None] * end.outward
     apex = end.origin + float(np.mean(height[-1])) * end.outward
