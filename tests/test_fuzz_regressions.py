@@ -161,7 +161,7 @@ def test_an_erosion_stroke_where_the_skeleton_turns_back_is_ignored_with_a_warni
     ]
     result = reconstruct(on_drawings("female", front, side, strokes))
     assert closed_outward_finite(result)
-    assert any("its skeleton turns back near that end" in w for w in result.warnings)
+    assert any("the tube does not run inward from that end" in w for w in result.warnings)
 
 
 def test_an_erosion_stroke_where_the_skeleton_turns_back_sizes_no_absurd_array():
@@ -172,7 +172,7 @@ def test_an_erosion_stroke_where_the_skeleton_turns_back_sizes_no_absurd_array()
     data["parts"] = case["parts"]
     result = reconstruct(Document.from_dict(data, base_dir=DRAWINGS[case["drawings"]].parent), **case["options"])
     assert closed_outward_finite(result)
-    assert any("its skeleton turns back near that end" in w for w in result.warnings)
+    assert any("the tube does not run inward from that end" in w for w in result.warnings)
 
 
 @pytest.mark.xfail(

@@ -593,8 +593,8 @@ def _guess_end(
     rise = heights[:base] - heights[base]  # (base, ring), the rim's first
     if not (np.all(rise[0] > 0.0) and np.all((rise >= 0.0) & (rise <= rise[0]))):
         warnings.append(
-            f"part {name!r}: its erosion stroke is ignored: its skeleton turns back near that end, so the tube "
-            "there does not run inward from the end; the cap is left planar"
+            f"part {name!r}: its erosion stroke is ignored: the tube does not run inward from that end (its "
+            "skeleton turns back there, or bends tighter than the part is wide); the cap is left planar"
         )
         return None
     if deep.size and deep[0] > half:
