@@ -258,7 +258,8 @@ def reconstruct(
         now = time.perf_counter()
         timings["sections"], clock = (now - clock) * 1e3, now
     bound = partial(bound_rings_to_outlines, doc, cameras, fields, skeletons, boundaries) if refine else None
-    meshes, geometry = build_meshes(skeletons, boundaries, radii, resolution, bound=bound)
+    meshes, geometry, more = build_meshes(skeletons, boundaries, radii, resolution, bound=bound)
+    warnings += more
     now = time.perf_counter()
     timings["mesh"], clock = (now - clock) * 1e3, now
 
@@ -362,6 +363,8 @@ class _ContextRows:
     settled: dict
 
 
+#: a tube whose enclosed volume is at most this share of its bounding box's diagonal cubed encloses nothing
+_FLAT_TUBE = 1e-9
 #: the context rows of recent reconstructions: an edit re-runs a part or two and keeps the others
 _CONTEXT = Recent(16)
 #: each context part's rays, by its geometry: a part re-run by an edit changes only its own
@@ -462,7 +465,8 @@ def _row(rows, index):
 
 
 def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, resolution: Resolution, *, bound=None):
-    """Sweep each part's sections into a closed mesh; returns (meshes, geometry) dicts by part name.
+    """Sweep each part's sections into a closed mesh; returns (meshes, geometry) dicts by part name and the
+    warnings (a tube that encloses no volume).
 
     ``bound``: a function of the (c, s, r, 3) ring offsets returning them shortened (the refinement's
     outline bound), or None.
@@ -479,10 +483,18 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
         for view in VIEW_NAMES
     }
     first_points = {view: boundaries[view].points(first[view]) for view in VIEW_NAMES}
-    meshes, geometry = {}, {}
+    meshes, geometry, warnings = {}, {}, []
     tubes = [tube_vertices(skeletons.positions[i], offsets[i]) for i in range(len(skeletons.names))]
     # a skeleton that folds back on itself can sweep its tube inside out: the spec wants outward normals
-    inside_out = signed_volumes(np.array(tubes), faces) < 0 if tubes else ()
+    volumes = signed_volumes(np.array(tubes), faces) if tubes else np.zeros(0)
+    inside_out = volumes < 0
+    # one that runs back along itself can sweep as much of it inside out as outward: a tube that encloses nothing
+    sizes = np.array([np.ptp(tube, axis=0) @ np.ptp(tube, axis=0) for tube in tubes]) ** 1.5  # (c,) diagonal cubed
+    for index in (np.abs(volumes) <= _FLAT_TUBE * sizes).nonzero()[0]:
+        warnings.append(
+            f"part {skeletons.names[index]!r}: its tube encloses no volume (its skeleton ends where it began, or "
+            "runs back along itself, at this resolution); draw the skeleton once along the part"
+        )
     for index, name in enumerate(skeletons.names):
         oriented = faces[:, ::-1] if inside_out[index] else faces
         meshes[name] = trimesh.Trimesh(tubes[index], oriented, process=False, validate=False)
@@ -500,4 +512,4 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
             {view: first_points[view][index] for view in VIEW_NAMES},
             {view: _row(boundaries[view].contacts, index) for view in VIEW_NAMES},
         )
-    return meshes, geometry
+    return meshes, geometry, warnings

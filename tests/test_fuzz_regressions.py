@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from ortho_widgets import Document, reconstruct
+from ortho_widgets.base_mesh.sweep import signed_volumes
 from ortho_widgets.data import sample_path
 
 CASES = Path(__file__).resolve().parents[1] / "benchmarks" / "cases"
@@ -209,3 +210,17 @@ def test_an_erosion_stroke_halfway_along_a_skeleton_that_doubles_back_leaves_its
     result = reconstruct(Document.from_dict(data, base_dir=DRAWINGS["sample"].parent))
     assert closed_outward_finite(result)
     assert np.abs(result.parts["fz"].vertices).max() < 2.0
+
+
+def test_a_tube_that_encloses_no_volume_is_named_in_a_warning():
+    # a skeleton that runs down and comes back to within 0.05 px of where it began: sampled at its two ends only,
+    # its tube is two coincident rings facing opposite ways, a closed surface around nothing (the fuzzer's
+    # zero-volume parts, all at 2 or 3 samples)
+    doc = on_drawings("sample", [[300, 200], [300, 230], [300, 200.05]], [[287, 200], [287, 230], [287, 200.05]])
+    coarse = reconstruct(doc, refine=False, samples=2, ring=5)
+    mesh = coarse.parts["fz"]
+    assert abs(signed_volumes(mesh.vertices[None], mesh.faces)[0]) < 1e-12
+    assert any("'fz': its tube encloses no volume" in w for w in coarse.warnings)
+    default = reconstruct(doc, refine=False)
+    assert closed_outward_finite(default) and default.parts["fz"].volume > 1e-5
+    assert not any("encloses no volume" in w for w in default.warnings)
