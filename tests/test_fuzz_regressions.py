@@ -176,16 +176,12 @@ def test_an_erosion_stroke_where_the_skeleton_turns_back_sizes_no_absurd_array()
     assert any("the tube does not run inward from that end" in w for w in result.warnings)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known: not the erosion cap (its editing folds, the cap is left planar) but the tube before it. The "
-    "skeleton doubles back across the paper and passes near the stroke halfway, so 17 of its 40 samples count as "
-    "cap (cap_samples) and lose their front edges; there the Eq. 5 fit meets the side view's floors behind the other "
-    "part through the semi-axis that view sees at cos 0.13 (the other's base value is 0) and carries that trend on "
-    "to the end: the mesh reaches 4.1 units out (1.6 without the stroke). Left for the fit (refinement/fit.py): "
-    "erosion_reach bounds only the cap's profile",
-)
-def test_an_erosion_stroke_halfway_along_a_skeleton_that_doubles_back_leaves_its_tube_the_drawings_size():
+def test_a_hidden_samples_floor_seen_obliquely_does_not_blow_up_the_tube():
+    # found as a "runaway cap", but the cap is left planar (its editing folds) and it is the tube: the skeleton
+    # doubles back across the paper, 17 of its 40 samples near the stroke count as cap and lose their front edges,
+    # and there the side view's floors behind the other part met the semi-axis that view sees at cos 0.13 while the
+    # other sat near zero; the Gauss-Newton step, its slopes read at that zero, gave the whole residual to the
+    # first: 7.7 times the floor, and the mesh reached 4.1 units out (1.6 without the stroke)
     data = Document.load(DRAWINGS["sample"]).to_dict()
     stroke = [[239, 196], [295, 203], [252, 188], [249, 207], [220, 256], [248, 217], [289, 223], [274, 224]]
     paper = {"view": "front", "kind": "background", "points": [[560, 0], [402, 222], [218, 510], [125, 560]]}

@@ -21,7 +21,8 @@ A sample hidden behind nearer parts is free only beyond the first occluder its r
 before it showed no line): where the fitted contour comes nearer, the occluder becomes its target.
 It is solved by Gauss-Newton sweeps: the side support is linearised about the current semi-axes, each
 side sample's residual is shared between its a and its b by their squared slopes (the least-norm step:
-fitting them apart, each would otherwise take all of it), and the four semi-axes of every part are then
+fitting them apart, each would otherwise take all of it; the slopes read where neither is shorter than the
+target), and the four semi-axes of every part are then
 one batch of independent linear P-spline fits (one sweep when every side ray is perpendicular to e1, as
 for a part in the image plane of the front view).
 """
@@ -142,7 +143,13 @@ def fit_radii(
         own = _facing(current[parts].reshape(p, 2, 2, s), up)
         along = own * leans[parts]
         support = np.maximum(np.hypot(along[:, 0], along[:, 1]), 1e-12)  # (p, 2, s)
-        slopes = own * leans_sq[parts] / support[:, None]
+        # the slopes are read where neither semi-axis is shorter than the support asked for: at a semi-axis near
+        # zero the support's slope along it vanishes, and the whole residual would go to the other one, however
+        # obliquely the view sees it (a side ray at cos 0.13 to e1 asked a for 7.7 times the target)
+        evaluated = np.maximum(own, side_d[:, None])  # (p, 2, 2, s)
+        evaluated_along = evaluated * leans[parts]
+        evaluated_support = np.maximum(np.hypot(evaluated_along[:, 0], evaluated_along[:, 1]), 1e-12)
+        slopes = evaluated * leans_sq[parts] / evaluated_support[:, None]
         slopes_sq = slopes**2
         # the residual is shared between a and b by their slopes (the least-norm step): each taking all of it
         # would, where both inform the support, overshoot it twice over
