@@ -486,11 +486,13 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
     meshes, geometry, warnings = {}, {}, []
     tubes = [tube_vertices(skeletons.positions[i], offsets[i]) for i in range(len(skeletons.names))]
     # a skeleton that folds back on itself can sweep its tube inside out: the spec wants outward normals
-    volumes = signed_volumes(np.array(tubes), faces) if tubes else np.zeros(0)
+    stacked = np.array(tubes) if tubes else np.zeros((0, 1, 3))  # (c, n, 3)
+    volumes = signed_volumes(stacked, faces)
     inside_out = volumes < 0
     # one that runs back along itself can sweep as much of it inside out as outward: a tube that encloses nothing
-    sizes = np.array([np.ptp(tube, axis=0) @ np.ptp(tube, axis=0) for tube in tubes]) ** 1.5  # (c,) diagonal cubed
-    for index in (np.abs(volumes) <= _FLAT_TUBE * sizes).nonzero()[0]:
+    extents = stacked.max(axis=1) - stacked.min(axis=1)
+    diagonals_cubed = np.einsum("ij,ij->i", extents, extents) ** 1.5
+    for index in (np.abs(volumes) <= _FLAT_TUBE * diagonals_cubed).nonzero()[0]:
         warnings.append(
             f"part {skeletons.names[index]!r}: its tube encloses no volume (its skeleton ends where it began, or "
             "runs back along itself, at this resolution); draw the skeleton once along the part"
