@@ -250,7 +250,7 @@ def reconstruct(
     now = time.perf_counter()
     timings["boundaries"], clock = (now - clock) * 1e3, now
 
-    radii, more = section_radii(skeletons, boundaries, cameras, tolerances)
+    radii, more = section_radii(skeletons, boundaries, cameras, tolerances, fields)
     warnings += more
     if refine:
         floor = tolerances.min_radius_px / cameras.front.pixels_per_unit
@@ -399,12 +399,13 @@ def _part_rays(geometry, cameras) -> dict:
     return {view: view_rays(cameras[view], geometry.positions, measured[view]) for view in VIEW_NAMES}
 
 
-def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, tolerances: Tolerances):
+def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, tolerances: Tolerances, fields: dict):
     """(c, s, 4) cross-section semi-axes from both views' boundaries, with fallbacks and warnings.
 
     Samples with no edge within reach are interpolated along the skeleton; a side with nothing at all
     takes the opposite side, a view with nothing takes the other view, and a part with nothing
-    anywhere gets ``tolerances.fallback_radius`` of its length.
+    anywhere gets ``tolerances.fallback_radius`` of its length. ``fields``: view -> the drawing's
+    :class:`EdgeField`, to say when a part's samples stand on a line (a ray from there measures nothing).
     """
     warnings = []
     world = {view: fill_missing(boundaries[view].world(), skeletons.t) for view in VIEW_NAMES}
@@ -415,9 +416,16 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         counted = (vb.source != CODE.OCCLUDED) & (vb.source != CODE.CAPPED)
         missing = (np.isnan(vb.distance) & counted).sum(axis=(1, 2)) / vb.source[0].size
         for index in (missing > 0.5).nonzero()[0]:
+            on_line = _on_line_share(fields[view], vb.origins[index])
+            why = (
+                f"; {on_line:.0%} of its skeleton samples stand on a drawn line there, from which a ray measures "
+                "nothing: move the skeleton off the line"
+                if on_line > 0.5
+                else ""
+            )
             warnings.append(
                 f"part {skeletons.names[index]!r}: no edge found for {missing[index]:.0%} of its {view} boundary; "
-                "interpolated (add an addition stroke or an edge mark)"
+                f"interpolated (add an addition stroke or an edge mark){why}"
             )
         # a side with nothing at all takes the opposite side (most updates have none: skip the copies)
         w = world[view]
@@ -450,6 +458,14 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     radii = quadrant_radii(front, side, e1, e2, skeletons.m_side)
     floor = tolerances.min_radius_px / cameras.front.pixels_per_unit
     return np.maximum(radii, floor), warnings
+
+
+def _on_line_share(field: EdgeField, origins: np.ndarray) -> float:
+    """The share of (s, 2) pixel ``origins`` that lie on the lines of ``field`` (off the image: not on one)."""
+    height, width = field.mask.shape
+    column, row = np.floor(origins).astype(np.intp).T
+    inside = (column >= 0) & (column < width) & (row >= 0) & (row < height)
+    return float(field.mask[row[inside], column[inside]].sum() / len(origins))
 
 
 def _finite_mean(values: np.ndarray) -> np.ndarray:

@@ -243,3 +243,28 @@ def test_signed_volumes_are_the_enclosed_volumes_and_negative_inside_out():
     inside_out = trimesh.Trimesh(box.vertices, box.faces[:, ::-1], process=False)
     assert outward(box) is box and not inside_out.is_volume
     assert outward(inside_out).is_volume and outward(inside_out).volume == pytest.approx(box.volume)
+
+
+def test_a_part_whose_skeleton_stands_on_a_line_is_told_to_move_it_off():
+    # a part seen end-on in front, its one projected point on the drawing's outline there: every ray starts on that
+    # line and measures nothing, so the front view says nothing of its width ("no edge found" alone did not say why)
+    from ortho_widgets.data import sample_path
+    from ortho_widgets.reconstruct import edge_field
+
+    doc = Document.load(sample_path())
+    row = 250.0
+    on_line = float(np.flatnonzero(edge_field(doc.views["front"].pixels).mask[int(row)])[0]) + 0.5
+    messages = {}
+    for x in (on_line, 280.0):  # on the arm's outline, then inside the torso
+        data = doc.to_dict()
+        data["parts"] = [
+            {"name": "stub", "alignment": {"front": [[x, row], [x, row]], "side": [[270.0, row], [300.0, row]]}}
+        ]
+        result = reconstruct(Document.from_dict(data, base_dir=sample_path().parent))
+        messages[x] = [w for w in result.warnings if "no edge found" in w]
+    assert messages[on_line] == [
+        "part 'stub': no edge found for 100% of its front boundary; interpolated (add an addition stroke or an edge "
+        "mark); 100% of its skeleton samples stand on a drawn line there, from which a ray measures nothing: move the "
+        "skeleton off the line"
+    ]
+    assert messages[280.0] == []
