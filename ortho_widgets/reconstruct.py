@@ -416,7 +416,7 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
         counted = (vb.source != CODE.OCCLUDED) & (vb.source != CODE.CAPPED)
         missing = (np.isnan(vb.distance) & counted).sum(axis=(1, 2)) / vb.source[0].size
         for index in (missing > 0.5).nonzero()[0]:
-            on_line = _on_line_share(fields[view], vb.origins[index])
+            on_line = float(fields[view].on_line(vb.origins[index]).mean())
             why = (
                 f"; {on_line:.0%} of its skeleton samples stand on a drawn line there, from which a ray measures "
                 "nothing: move the skeleton off the line"
@@ -458,14 +458,6 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     radii = quadrant_radii(front, side, e1, e2, skeletons.m_side)
     floor = tolerances.min_radius_px / cameras.front.pixels_per_unit
     return np.maximum(radii, floor), warnings
-
-
-def _on_line_share(field: EdgeField, origins: np.ndarray) -> float:
-    """The share of (s, 2) pixel ``origins`` that lie on the lines of ``field`` (off the image: not on one)."""
-    height, width = field.mask.shape
-    column, row = np.floor(origins).astype(np.intp).T
-    inside = (column >= 0) & (column < width) & (row >= 0) & (row < height)
-    return float(field.mask[row[inside], column[inside]].sum() / len(origins))
 
 
 def _finite_mean(values: np.ndarray) -> np.ndarray:

@@ -47,6 +47,11 @@ class EdgeField:
     def shape(self) -> tuple[int, int]:
         return self.mask.shape
 
+    def on_line(self, points) -> np.ndarray:
+        """(n,) bool: which of (n, 2) pixel ``points`` lie on a drawn line (off the image: not on one)."""
+        values, inside = _lookup(self.mask, np.asarray(points, dtype=np.float64).T)
+        return values & inside
+
     @classmethod
     def side_by_side(cls, fields) -> tuple[EdgeField, np.ndarray]:
         """Several fields in one, left to right (padded to the tallest), so that one march serves them all.

@@ -33,9 +33,9 @@ a cut into the tube. Its cap is the end nearest to the stroke (:func:`nearest_en
    the tube: the cap between the meridians is the smoothest surface through them.
 
 A result with a flipped or degenerate face falls back to the guess, and a guess with one to the planar
-cap, each with a warning; an end where the skeleton turns back (a tube ring to be re-spaced lies beyond the
-end ring or behind the deepest one) keeps its planar cap, with a warning. Points are pixels of their view
-(x right, y down); geometry in world units.
+cap, each with a warning; an end where the tube does not run inward (the skeleton turns back, or bends tighter
+than the part is wide: a tube ring to be re-spaced lies beyond the end ring or behind the deepest one) keeps its
+planar cap, with a warning. Points are pixels of their view (x right, y down); geometry in world units.
 """
 
 from __future__ import annotations
