@@ -100,8 +100,20 @@ def main() -> None:
             f"< {TARGETS['edges_ms']:.0f} ms",
             edges_pencil < TARGETS["edges_ms"],
         ),
-        ("document read (from_dict, validated)", "64 parts", read, f"< {TARGETS['document_ms']:.0f} ms", read < 10),
-        ("document written (to_dict)", "64 parts", written, f"< {TARGETS['document_ms']:.0f} ms", written < 10),
+        (
+            "document read (from_dict, validated)",
+            "64 parts",
+            read,
+            f"< {TARGETS['document_ms']:.0f} ms",
+            read < TARGETS["document_ms"],
+        ),
+        (
+            "document written (to_dict)",
+            "64 parts",
+            written,
+            f"< {TARGETS['document_ms']:.0f} ms",
+            written < TARGETS["document_ms"],
+        ),
         (
             "synthetic drawings, pencil (synth.draw_views)",
             "20480 triangles, 512 x 512",
