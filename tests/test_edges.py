@@ -105,6 +105,24 @@ def test_black_ink_lines_are_found_and_nothing_else(thickness):
     assert precision(mask, truth(thickness)) >= 0.95
 
 
+def test_a_pixel_is_on_a_black_line_when_it_shares_a_side_with_the_ink():
+    # a one-pixel black line at 45 degrees, without anti-aliasing: each row's ink pixel and its two side
+    # neighbours are the line; the pixels two columns away touch the ink only at a corner, where the 3x3
+    # blur leaves 1/16 of its darkness (with a threshold below 1/16 every row's band was 5 px wide)
+    image = np.full((SIZE, SIZE, 3), 255, np.uint8)
+    cv2.line(image, (100, 100), (400, 400), (0, 0, 0), 1, cv2.LINE_8)
+    mask = extract_edges(image)
+    rows = mask[110:390]
+    assert (rows.sum(axis=1) == 3).all()
+    assert all(rows[i, 109 + i : 112 + i].all() for i in range(len(rows)))
+
+
+@pytest.mark.parametrize("gray", [120, 178, 200])
+def test_light_grey_one_pixel_lines_on_clean_paper_are_found(gray):
+    image = draw_figure(np.full((SIZE, SIZE, 3), 255, np.uint8), [(gray, gray, gray)], 1)
+    assert recall(extract_edges(image), truth(1)) >= 0.95
+
+
 @pytest.mark.parametrize("thickness", [1, 3])
 def test_coloured_lines_are_found(thickness):
     colours = [(220, 30, 30), (30, 60, 220), (40, 160, 40), (255, 140, 0), (255, 225, 40)]
@@ -246,6 +264,7 @@ def test_bad_images_are_refused(image, message):
         {"threshold": 0.3},
         {"min_area": 0},
         {"noise_factor": -1.0},
+        {"noise_factor": 6.0},  # above strong_noise_factor: the strong threshold would lie below the other
     ],
 )
 def test_bad_configs_are_refused(kwargs):

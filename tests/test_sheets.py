@@ -141,5 +141,5 @@ def test_the_bottle_sheet_read_without_its_alpha_gives_the_same_calibration():
     path = Path(__file__).parent / "data" / "dust3d-bottle-reference-sheet.png"
     rgba = cv2.cvtColor(cv2.imread(str(path), cv2.IMREAD_UNCHANGED), cv2.COLOR_BGRA2RGBA)
     with_alpha, without = split_sheet(rgba), split_sheet(np.ascontiguousarray(rgba[:, :, :3]))
-    assert without.pixels_per_unit == with_alpha.pixels_per_unit == 507.0
+    assert without.pixels_per_unit == with_alpha.pixels_per_unit == 506.0
     assert without.origin_front == with_alpha.origin_front == (194.5, 711.0)

@@ -32,13 +32,17 @@ class EdgeConfig:
     #: (px) the widest stroke found whole; a solid fill wider than this is no line (only its soft border
     #: can show): raise it for drawings with solid silhouettes
     max_line_width: int = 15
-    #: relative darkness (0..1) a pixel needs to belong to a line, on clean paper
-    threshold: float = 0.06
+    #: relative darkness (0..1) a pixel needs to belong to a line, on clean paper. It lies between the
+    #: weights that the 3x3 blur gives a black pixel's corner and side neighbours (1/16 and 1/8), so a
+    #: pixel belongs to a black line when it shares a side with the ink, not when it only touches a corner
+    threshold: float = 0.09
     #: relative darkness (0..1) some pixel of every kept line reaches (hysteresis: faint ends stay attached)
     strong_threshold: float = 0.12
-    #: on grainy paper both thresholds rise, keeping their ratio, to at least this many times the median
-    #: relative darkness of the image (the paper's grain: lines cover far less than half of a drawing)
+    #: on grainy paper ``threshold`` rises to at least this many times the median relative darkness of the
+    #: image (the paper's grain: lines cover far less than half of a drawing) ...
     noise_factor: float = 2.5
+    #: ... and ``strong_threshold`` to at least this many times it
+    strong_noise_factor: float = 5.0
     #: (px) lines with fewer pixels are dropped as paper grain and specks
     min_area: int = 24
 
@@ -50,8 +54,11 @@ class EdgeConfig:
                 "thresholds must satisfy 0 < threshold <= strong_threshold < 1, "
                 f"got threshold={self.threshold}, strong_threshold={self.strong_threshold}"
             )
-        if not self.noise_factor >= 0:
-            raise ValueError(f"noise_factor must be a non-negative number, got {self.noise_factor}")
+        if not 0 <= self.noise_factor <= self.strong_noise_factor:
+            raise ValueError(
+                "noise factors must satisfy 0 <= noise_factor <= strong_noise_factor, "
+                f"got noise_factor={self.noise_factor}, strong_noise_factor={self.strong_noise_factor}"
+            )
         if int(self.min_area) != self.min_area or self.min_area < 1:
             raise ValueError(f"min_area must be a positive integer, got {self.min_area}")
 
@@ -129,8 +136,9 @@ def extract_edges(image, *, config: EdgeConfig = EdgeConfig()) -> np.ndarray:
     A pixel is on a line when its :func:`relative_darkness` exceeds ``config.threshold``; a connected
     group of such pixels (8-connectivity) is kept when it has at least ``config.min_area`` pixels and
     one of them exceeds ``config.strong_threshold`` (hysteresis), which drops paper grain and noise
-    without breaking a faint stroke's ends off. On grainy paper both thresholds are raised to
-    ``config.noise_factor`` times the median darkness (measured on every 4th row and column). Lines are
+    without breaking a faint stroke's ends off. On grainy paper the thresholds are raised to
+    ``config.noise_factor`` and ``config.strong_noise_factor`` times the median darkness (measured on
+    every 4th row and column). Lines are
     not thinned: each stays the band of pixels it covers, and the boundary search takes the band's
     centre. These pixels are the edge set E of Eq. 3.
 
@@ -144,8 +152,9 @@ def extract_edges(image, *, config: EdgeConfig = EdgeConfig()) -> np.ndarray:
     mask : (H, W) bool, True on line pixels
     """
     darkness = relative_darkness(image, config=config)
-    low = max(255 * config.threshold, config.noise_factor * float(np.median(darkness[::4, ::4])))
-    high = low * config.strong_threshold / config.threshold
+    grain = float(np.median(darkness[::4, ::4]))
+    low = max(255 * config.threshold, config.noise_factor * grain)
+    high = max(255 * config.strong_threshold, config.strong_noise_factor * grain)
     candidate = darkness > low
     count, labels = cv2.connectedComponents(candidate.view(np.uint8), connectivity=8, ltype=cv2.CV_32S)
     # work on the candidate pixels only (a few percent of a drawing): cheaper than per-image statistics
