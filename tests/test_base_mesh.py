@@ -7,6 +7,7 @@ from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, arc, cameras, document_for, el
 
 from ortho_widgets import Document, reconstruct
 from ortho_widgets.base_mesh.boundaries import EdgeField, march_to_edges, ray_polyline_hits, view_rays
+from ortho_widgets.base_mesh.cross_sections import area_scale, ring_offsets
 from ortho_widgets.document import DocumentError, Part
 from ortho_widgets.geometry.raster import iou, mesh_silhouette
 
@@ -39,6 +40,39 @@ def test_straight_tube_with_different_front_and_side_radii():
     radii = result.geometry["part"].radii[5:-5]
     np.testing.assert_allclose(radii[:, :2], 0.35, rtol=0.02)
     np.testing.assert_allclose(radii[:, 2:], 0.2, rtol=0.03)
+
+
+def test_a_straight_tube_encloses_the_volume_of_its_elliptic_sections():
+    # rings on the ellipse at equal angles of the frame enclosed 0.990 of it (a 32-gon's 0.9936, less at the
+    # flatter sections' ends)
+    truth = straight_tube()
+    doc, _ = document_for(truth, [[0.0, 0.3, 0.0], [0.0, 1.1, 0.0], [0.0, 1.9, 0.0]])
+    assert reconstruct(doc).parts["part"].volume == pytest.approx(truth.volume, rel=0.003)
+
+
+def polygon_area(points):
+    """Area of a planar polygon given by its (n, 3) vertices in the X-Y plane (shoelace)."""
+    x, y = points[:, 0], points[:, 1]
+    return 0.5 * abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1)))
+
+
+@pytest.mark.parametrize("flatness", [1.0, 0.25, 0.1])
+@pytest.mark.parametrize("frame_angle", [0.0, 0.3, 2.0])
+def test_rings_enclose_their_ellipse_and_keep_a_flat_section_wide(flatness, frame_angle):
+    normal = np.array([[np.cos(frame_angle), np.sin(frame_angle), 0.0]])
+    binormal = np.array([[-np.sin(frame_angle), np.cos(frame_angle), 0.0]])  # tangent +Z
+    e1, e2 = np.array([[1.0, 0.0, 0.0]]), np.array([[0.0, 1.0, 0.0]])
+    a, b = 0.4, 0.4 * flatness
+    ring = ring_offsets(normal, binormal, e1, e2, np.array([[a, a, b, b]]), 32)[0]
+    assert polygon_area(ring) == pytest.approx(np.pi * a * b, rel=1e-9)
+    # the width each view sees lies between the polygon's edge midpoints and its vertices, around the ellipse's
+    # (at equal angles of the frame a section with b/a = 0.25 turned 0.3 rad in it kept 94 % of its width)
+    low, high = area_scale(32) * np.cos(np.pi / 32), area_scale(32)
+    for extent, semi_axis in ((ring[:, 0].max(), a), (ring[:, 1].max(), b)):
+        assert low - 1e-9 <= extent / semi_axis <= high + 1e-9
+    if flatness == 1.0:  # on a circle the vertices stay at the frame's angles: a tube does not twist
+        angles = np.arctan2(ring[:, 1], ring[:, 0]) - frame_angle
+        np.testing.assert_allclose(np.cos(angles), np.cos(np.linspace(0, 2 * np.pi, 32, endpoint=False)), atol=1e-12)
 
 
 def test_curved_skeleton():

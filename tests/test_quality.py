@@ -19,20 +19,20 @@ sys.path.insert(0, str(BENCHMARKS))
 import quality  # noqa: E402
 
 #: (case, document) -> floors: silhouette IoU front, side, volume IoU, and a ceiling on Chamfer distance, each
-#: just under what benchmarks/quality.py measured (docs/quality.md; raised with the refined search's dip pass,
+#: just under what benchmarks/quality.py measured (docs/quality.md; set again with the refined search's dip pass,
 #: the hand-placed strokes of quality2, quality3 and sessions 3 to 6, the outline bound, and session 13's edge
-#: threshold above the blur's corner weight): a smooth human in T-pose, a smooth quadruped, a low-poly toy (not
-#: closed: voxel volume IoU), and the penguin's refined document (edge marks and erosion strokes on its feet,
-#: background marks on its wings' creases); the whole pipeline (``refine=True``) on the document with alignment
-#: strokes only and on the one with refinement strokes
+#: threshold above the blur's corner weight and rings that enclose their ellipses): a smooth human in T-pose, a
+#: smooth quadruped, a low-poly toy (not closed: voxel volume IoU), and the penguin's refined document (edge marks
+#: and erosion strokes on its feet, background marks on its wings' creases); the whole pipeline (``refine=True``)
+#: on the document with alignment strokes only and on the one with refinement strokes
 FLOORS = {
-    ("human_man", "doc.json"): {"front": 0.96, "side": 0.96, "volume": 0.833, "chamfer": 0.0042},
+    ("human_man", "doc.json"): {"front": 0.955, "side": 0.96, "volume": 0.828, "chamfer": 0.0043},
     ("human_man", "doc_refined.json"): {"front": 0.964, "side": 0.968, "volume": 0.85, "chamfer": 0.004},
-    ("spot", "doc.json"): {"front": 0.968, "side": 0.947, "volume": 0.84, "chamfer": 0.01},
-    ("spot", "doc_refined.json"): {"front": 0.95, "side": 0.968, "volume": 0.875, "chamfer": 0.0081},
-    ("platformer", "doc.json"): {"front": 0.971, "side": 0.985, "volume": 0.872, "chamfer": 0.0102},
-    ("platformer", "doc_refined.json"): {"front": 0.964, "side": 0.983, "volume": 0.861, "chamfer": 0.01},
-    ("penguin", "doc_refined.json"): {"front": 0.972, "side": 0.97, "volume": 0.91, "chamfer": 0.0061},
+    ("spot", "doc.json"): {"front": 0.96, "side": 0.947, "volume": 0.839, "chamfer": 0.01},
+    ("spot", "doc_refined.json"): {"front": 0.95, "side": 0.968, "volume": 0.878, "chamfer": 0.0081},
+    ("platformer", "doc.json"): {"front": 0.971, "side": 0.985, "volume": 0.88, "chamfer": 0.0102},
+    ("platformer", "doc_refined.json"): {"front": 0.964, "side": 0.983, "volume": 0.864, "chamfer": 0.01},
+    ("penguin", "doc_refined.json"): {"front": 0.972, "side": 0.97, "volume": 0.912, "chamfer": 0.006},
 }
 
 

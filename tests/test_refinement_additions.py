@@ -7,6 +7,7 @@ from shapes import cameras
 
 from ortho_widgets import reconstruct
 from ortho_widgets.base_mesh.boundaries import Source
+from ortho_widgets.base_mesh.cross_sections import area_scale
 
 RADIUS, BOTTOM, TOP = 0.2, 0.3, 1.7
 KEYS = [[0.0, BOTTOM, 0.0], [0.0, 1.0, 0.0], [0.0, TOP, 0.0]]
@@ -43,8 +44,10 @@ def test_addition_makes_the_section_egg_shaped():
     np.testing.assert_allclose(g.radii[:, :3], RADIUS, rtol=0.02)
     middle = np.argmin(np.abs(g.positions[:, 1] - 1.1))
     ring = result.parts["p"].vertices[middle * 32 : (middle + 1) * 32]
-    assert ring[:, 2].max() == pytest.approx(0.3, rel=0.02) and ring[:, 2].min() == pytest.approx(-0.2, rel=0.02)
-    assert ring[:, 0].max() == pytest.approx(0.2, rel=0.02) and ring[:, 0].min() == pytest.approx(-0.2, rel=0.02)
+    # a vertex at each pole, which the ring puts area_scale(32) out so that it encloses the ellipse's area
+    front, back, side = 0.3 * area_scale(32), -0.2 * area_scale(32), 0.2 * area_scale(32)
+    assert ring[:, 2].max() == pytest.approx(front, rel=0.02) and ring[:, 2].min() == pytest.approx(back, rel=0.02)
+    assert ring[:, 0].max() == pytest.approx(side, rel=0.02) and ring[:, 0].min() == pytest.approx(-side, rel=0.02)
     # the stroke's samples are marked, the others still come from the edges
     span = (g.positions[:, 1] > 0.72) & (g.positions[:, 1] < 1.48)
     assert (g.sources["side"][span, 1] == Source.ADDITION).all()

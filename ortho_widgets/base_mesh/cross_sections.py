@@ -102,17 +102,32 @@ def _ring_directions(ring: int) -> tuple[np.ndarray, np.ndarray]:
     return cos, sin
 
 
+def area_scale(ring: int) -> float:
+    """How far out of its ellipse a ring's vertices sit, so that the ring encloses the ellipse's area.
+
+    ``ring`` vertices at equal angles of an ellipse's parameter (an affine image of a regular polygon in a
+    circle) enclose ``ring sin(2 pi / ring) / (2 pi)`` of its area (0.9936 for 32 vertices), whatever its
+    eccentricity; at ``sqrt(2 pi / (ring sin(2 pi / ring)))`` times the ellipse (1.0032 for 32) they enclose
+    all of it, outside the curve at the vertices and inside it between them.
+    """
+    return float(np.sqrt(2.0 * np.pi / (ring * np.sin(2.0 * np.pi / ring))))
+
+
 def ring_offsets(normals, binormals, e1, e2, radii, ring: int) -> np.ndarray:
     """Vertex offsets of each cross-section ring from its skeleton sample.
 
-    The ring's vertices sit at fixed angles of the rotation-minimising frame (so the tube does not
-    twist); the radius at each angle is that of the asymmetric ellipse (quarter ellipses with the
-    semi-axes of their quadrant, joined with matching tangents at the poles).
+    Vertex k sits at parameter ``t = theta_k - phi`` of the asymmetric ellipse (quarter ellipses with the
+    semi-axes of their quadrant, joined with matching tangents at the poles), ``a cos t e1 + b sin t e2``,
+    where ``theta_k`` are equal angles of the rotation-minimising frame and ``phi`` is e1's angle in it: on a
+    circle vertex k stays at frame angle ``theta_k``, so the tube does not twist, and on any ellipse the
+    vertices are an affine image of a regular polygon, dense where the curve bends most (equal angles of
+    the frame itself cut a flat section's ends off: at b/a = 0.25 turned 0.3 rad from the frame, 6 % of its
+    width). Each vertex is then :func:`area_scale` out, so that every ring encloses its ellipse's area.
 
     Parameters
     ----------
-    normals, binormals : (..., 3) unit, the rotation-minimising frame
-    e1, e2 : (..., 3) unit, the ellipse axes
+    normals, binormals : (..., 3) unit, the rotation-minimising frame (binormal = tangent x normal)
+    e1, e2 : (..., 3) unit, the ellipse axes in the section plane (e2 = tangent x e1)
     radii : (..., 4) float, a+, a-, b+, b-
     ring : number of vertices per cross-section
 
@@ -121,15 +136,13 @@ def ring_offsets(normals, binormals, e1, e2, radii, ring: int) -> np.ndarray:
     offsets : (..., ring, 3) float
     """
     cos, sin = _ring_directions(ring)
-    # ring-first, (ring, ..., 3): the broadcasts' inner loops then run over whole frames, not over 3 coordinates
-    ring_first = (ring,) + (1,) * normals.ndim
-    u = cos.reshape(ring_first) * normals + sin.reshape(ring_first) * binormals
-    x = np.einsum("k...i,...i->k...", u, e1)
-    y = np.einsum("k...i,...i->k...", u, e2)
-    a = np.where(x >= 0, radii[..., 0], radii[..., 1])
-    b = np.where(y >= 0, radii[..., 2], radii[..., 3])
-    r = 1.0 / np.sqrt((x / a) ** 2 + (y / b) ** 2)
-    offsets = np.empty(normals.shape[:-1] + (ring, 3))
-    axes = (normals.ndim - 1, *range(normals.ndim - 1), normals.ndim)  # offsets' axes in ring-first order
-    np.multiply(r[..., None], u, out=offsets.transpose(axes))
-    return offsets
+    cos_phi, sin_phi = dot(e1, normals), dot(e1, binormals)
+    length = np.hypot(cos_phi, sin_phi)
+    cos_phi, sin_phi = (cos_phi / length)[..., None], (sin_phi / length)[..., None]
+    cos_t = cos_phi * cos + sin_phi * sin  # (..., ring): cos(theta_k - phi)
+    sin_t = cos_phi * sin - sin_phi * cos
+    radii = radii * area_scale(ring)
+    coefficients = np.empty(cos_t.shape + (2,))  # (..., ring, 2): each vertex along e1 and e2
+    np.multiply(cos_t, np.where(cos_t >= 0, radii[..., 0:1], radii[..., 1:2]), out=coefficients[..., 0])
+    np.multiply(sin_t, np.where(sin_t >= 0, radii[..., 2:3], radii[..., 3:4]), out=coefficients[..., 1])
+    return coefficients @ np.stack((e1, e2), axis=-2)
