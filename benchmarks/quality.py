@@ -4,9 +4,11 @@ For every case in ``benchmarks/cases/`` (made by ``make_cases.py``, strokes plac
 ``doc.json`` (alignment strokes only) as the base mesh alone (``refine=False``) and with the whole pipeline
 (``refine=True``: regions and occlusion need no stroke), and ``doc_refined.json`` (with refinement strokes),
 compare each with ``truth.ply`` and write ``docs/quality.md`` with one picture per case under
-``docs/images/quality/`` and, for the two settings held to the targets, where each case's volume IoU falls short
-(``metrics.volume_losses``). Then time the reconstruction against the number of parts and the resolution and write
-the plot and a linear fit into ``docs/benchmarks.md`` (section "scaling"). Run from the repository root:
+``docs/images/quality/``; for the two settings held to the targets, where each case's volume IoU falls short
+(``metrics.volume_losses``) and the same documents on pencil drawings of the truth (``synth``, one fixed seed,
+the same calibration), which measure what a sketchy drawing costs. Then time the reconstruction against the
+number of parts and the resolution and write the plot and a linear fit into ``docs/benchmarks.md`` (section
+"scaling"). Run from the repository root:
 
     python benchmarks/quality.py [--only NAME ...] [--no-scaling]
 """
@@ -27,10 +29,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from report import DOCS, best_ms, machine, median_ms, write_section  # noqa: E402
 
 from ortho_widgets import reconstruct  # noqa: E402
-from ortho_widgets.document import Document, Part  # noqa: E402
+from ortho_widgets.document import Document, Part, ViewSpec  # noqa: E402
 from ortho_widgets.geometry.cameras import VIEW_NAMES  # noqa: E402
 from ortho_widgets.geometry.raster import mesh_silhouette, outline  # noqa: E402
 from ortho_widgets.metrics import VolumeLosses, chamfer_distance, silhouette_iou, volume_iou, volume_losses  # noqa: E402
+from ortho_widgets.synth import draw_views  # noqa: E402
 from ortho_widgets.synth.render import PALETTE, shaded_view  # noqa: E402
 
 CASES = Path(__file__).resolve().parent / "cases"
@@ -48,6 +51,9 @@ SETTINGS = (
 )
 #: the settings whose means are held to the targets
 TARGETED = ("alignment strokes only", "with refinement strokes")
+#: the seed of the pencil drawings (``synth.draw_views(style="pencil")``): one fixed draw of the paper and the
+#: wobble, so that the figures repeat
+PENCIL_SEED = 1
 #: the CC BY meshes, whose authors are credited under every picture of them
 CREDIT_KEYS = ("CC BY",)
 
@@ -67,6 +73,8 @@ class Score:
     losses : where the volume IoU falls short (``metrics.VolumeLosses``), for the settings held to the targets
     worst_part : (name, share of the union) of the part that alone holds the most of the volume the truth lacks
         (``VolumeLosses.extra_by_part``), with ``losses``
+    pencil : the same document's figures on pencil drawings of the truth (:func:`on_pencil`), for the settings
+        held to the targets
     """
 
     parts: int
@@ -77,6 +85,7 @@ class Score:
     time_ms: float
     losses: VolumeLosses | None = None
     worst_part: tuple[str, float] | None = None
+    pencil: Score | None = None
 
 
 def case_names() -> list[str]:
@@ -123,6 +132,29 @@ def score(doc: Document, truth: trimesh.Trimesh, *, refine: bool, repeat: int = 
     chamfer = chamfer_distance(surface_union(meshes), truth)
     figures = Score(len(doc.parts), count_strokes(doc), silhouette, volume, chamfer, time_ms)
     return figures, result, targets
+
+
+def on_pencil(doc: Document, truth: trimesh.Trimesh) -> Document:
+    """``doc`` with its two drawings replaced by pencil drawings of ``truth`` (``synth``, :data:`PENCIL_SEED`).
+
+    The cases' drawings are ``synth``'s ink drawings of the same mesh at the same size, so the pencil ones share
+    their calibration and every stroke applies as placed; a ValueError says so if they do not.
+    """
+    shapes = {view: doc.views[view].pixels.shape[:2] for view in VIEW_NAMES}
+    drawings = draw_views(truth, size=shapes, style="pencil", seed=PENCIL_SEED)
+    pencil = doc.copy()
+    for view in VIEW_NAMES:
+        spec = doc.views[view]
+        camera = drawings.cameras[view]
+        if not (np.allclose(camera.origin, spec.origin) and np.isclose(camera.pixels_per_unit, spec.pixels_per_unit)):
+            raise ValueError(
+                f"{view}: the pencil drawing's calibration ({camera.origin}, {camera.pixels_per_unit} px per unit) "
+                f"is not the document's ({spec.origin}, {spec.pixels_per_unit})"
+            )
+        pencil.views[view] = ViewSpec.from_array(
+            drawings.image(view), spec.origin, spec.pixels_per_unit, flip=spec.flip, what=f"pencil {view}"
+        )
+    return pencil
 
 
 def overlay(drawing: np.ndarray, target: np.ndarray, mask: np.ndarray) -> np.ndarray:
@@ -192,8 +224,11 @@ def run_cases(names: list[str], *, pictures: bool = True) -> dict:
                 )
                 by_part = zip(result.parts, figures.losses.extra_by_part, strict=True)
                 figures.worst_part = max(by_part, key=lambda item: item[1])
+                figures.pencil = score(on_pencil(doc, truth), truth, refine=refine, repeat=1)[0]
             per_case[label], results[label] = figures, result
             print(f"{name:12s} {label:24s} {format_row(figures)}")
+            if figures.pencil is not None:
+                print(f"{name:12s} {'  on pencil':24s} {format_row(figures.pencil)}")
         if pictures and results:
             case_picture(doc, truth, results, targets, IMAGES / f"{name}.png")
         scores[name] = per_case
@@ -207,9 +242,11 @@ def format_row(s: Score) -> str:
     )
 
 
-def means(scores: dict, label: str) -> dict:
-    """Mean figures of one setting over the cases that have it."""
+def means(scores: dict, label: str, *, pencil: bool = False) -> dict:
+    """Mean figures of one setting over the cases that have it (with ``pencil``, their figures on pencil)."""
     rows = [per_case[label] for per_case in scores.values() if label in per_case]
+    if pencil:
+        rows = [row.pencil for row in rows if row.pencil is not None]
     return {
         "n": len(rows),
         "front": float(np.mean([r.silhouette["front"] for r in rows])),
@@ -268,6 +305,7 @@ def quality_markdown(scores: dict) -> str:
             "",
             *losses_table(scores, label),
         ]
+    lines += pencil_table(scores)
     lines += [
         "### Pictures",
         "",
@@ -288,6 +326,39 @@ def quality_markdown(scores: dict) -> str:
             "",
         ]
     return "\n".join(lines)
+
+
+def pencil_table(scores: dict) -> list[str]:
+    """Markdown lines: the targeted settings' figures on pencil drawings of the truths, against those on ink."""
+    lines = [
+        "### On pencil drawings",
+        "",
+        "The same documents with their drawings replaced by pencil drawings of the same meshes "
+        f'(`synth.draw_views(style="pencil", seed={PENCIL_SEED})`: grey wobbly strokes drawn twice on uneven '
+        "paper, the same calibration, so every stroke applies as placed): what a sketchy drawing costs. The "
+        "wobble moves the lines off the truth's outline by 1.2 px (standard deviation), and the models follow "
+        "the lines. No target.",
+        "",
+        "| case | " + " | ".join(f"{label}: front | side | volume" for label in TARGETED) + " |",
+        "| --- |" + " ---: | ---: | ---: |" * len(TARGETED),
+    ]
+    for name, per_case in scores.items():
+        cells = []
+        for label in TARGETED:
+            pencil = per_case[label].pencil if label in per_case else None
+            cells += (
+                ["", "", ""]
+                if pencil is None
+                else [f"{pencil.silhouette['front']:.3f}", f"{pencil.silhouette['side']:.3f}", f"{pencil.volume:.3f}"]
+            )
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    for heading, pencil in (("**mean on pencil**", True), ("mean on ink (above)", False)):
+        cells = []
+        for label in TARGETED:
+            m = means(scores, label, pencil=pencil)
+            cells += [f"{m['front']:.4f}", f"{m['side']:.4f}", f"{m['volume']:.4f}"]
+        lines.append(f"| {heading} | " + " | ".join(cells) + " |")
+    return lines + [""]
 
 
 def losses_table(scores: dict, label: str) -> list[str]:

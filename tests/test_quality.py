@@ -10,6 +10,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from ortho_widgets.document import Document
@@ -66,3 +67,21 @@ def test_cases_are_complete_and_credited():
             for view in ("front", "side"):
                 assert (a.alignment[view] == b.alignment[view]).all()
         assert quality.count_strokes(refined) > quality.count_strokes(base)
+
+
+def test_a_case_on_pencil_keeps_its_calibration_and_strokes():
+    doc = Document.load(BENCHMARKS / "cases" / "chick" / "doc.json")
+    truth = quality.load_truth("chick")
+    pencil = quality.on_pencil(doc, truth)
+    for view in ("front", "side"):
+        ink, drawn = doc.views[view], pencil.views[view]
+        assert drawn.origin == ink.origin and drawn.pixels_per_unit == ink.pixels_per_unit
+        assert drawn.pixels.shape == ink.pixels.shape
+        assert 180 < np.median(drawn.pixels) < 250  # grey paper, not the ink drawing's white
+    assert pencil.parts == doc.parts
+    score, result, _ = quality.score(pencil, truth, refine=True, repeat=1)
+    assert set(result.parts) == set(doc.part_names) and score.volume > 0.8
+    moved = doc.copy()
+    moved.views["side"].pixels_per_unit *= 1.1
+    with pytest.raises(ValueError, match="side: the pencil drawing's calibration"):
+        quality.on_pencil(moved, truth)
