@@ -138,9 +138,8 @@ def extract_edges(image, *, config: EdgeConfig = EdgeConfig()) -> np.ndarray:
     one of them exceeds ``config.strong_threshold`` (hysteresis), which drops paper grain and noise
     without breaking a faint stroke's ends off. On grainy paper the thresholds are raised to
     ``config.noise_factor`` and ``config.strong_noise_factor`` times the median darkness (measured on
-    every 4th row and column). Lines are
-    not thinned: each stays the band of pixels it covers, and the boundary search takes the band's
-    centre. These pixels are the edge set E of Eq. 3.
+    every 4th row and column). Lines are not thinned: each stays the band of pixels it covers, and the
+    boundary search takes the band's centre. These pixels are the edge set E of Eq. 3.
 
     Parameters
     ----------
