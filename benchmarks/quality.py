@@ -26,7 +26,7 @@ import numpy as np
 import trimesh
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from report import DOCS, best_ms, machine, median_ms, write_section  # noqa: E402
+from report import DOCS, best_of_rounds_ms, machine, median_ms, write_section  # noqa: E402
 
 from ortho_widgets import reconstruct  # noqa: E402
 from ortho_widgets.document import Document, Part, ViewSpec  # noqa: E402
@@ -446,14 +446,19 @@ def scaling(case: str = "makehuman") -> str:
     base = Document.load(CASES / case / "doc.json")
     reconstruct(base, refine=False)  # edges once
     part_counts = [1, 2, 4, 8, 16, 32, 48, 64]
-    by_parts = {}
     documents = [scaling_document(base, n) for n in part_counts]
-    for refine in (False, True):
-        by_parts[refine] = [best_ms(lambda d=d, r=refine: reconstruct(d, refine=r)) for d in documents]
     samples = [20, 40, 80, 160, 320, 640]
-    by_samples = [best_ms(lambda s=s: reconstruct(base, samples=s, refine=False)) for s in samples]
     rings = [16, 32, 64, 128, 256, 512]
-    by_ring = [best_ms(lambda r=r: reconstruct(base, ring=r, refine=False)) for r in rings]
+    runs = (
+        [lambda d=d: reconstruct(d, refine=False) for d in documents]
+        + [lambda d=d: reconstruct(d, refine=True) for d in documents]
+        + [lambda s=s: reconstruct(base, samples=s, refine=False) for s in samples]
+        + [lambda r=r: reconstruct(base, ring=r, refine=False) for r in rings]
+    )
+    times = best_of_rounds_ms(runs)
+    n = len(part_counts)
+    by_parts = {False: times[:n], True: times[n : 2 * n]}
+    by_samples, by_ring = times[2 * n : 2 * n + len(samples)], times[2 * n + len(samples) :]
     fits = {
         "parts, base mesh": fit_line(part_counts, by_parts[False]),
         "parts, refined": fit_line(part_counts, by_parts[True]),
@@ -482,7 +487,8 @@ def scaling(case: str = "makehuman") -> str:
     lines = [
         "## Scaling",
         "",
-        f"`python benchmarks/quality.py` on {machine()}; best of 9 (the machine is shared). Left: the `{case}` "
+        f"`python benchmarks/quality.py` on {machine()}; each point the fastest of 9 rounds in which every point "
+        f"is timed once (the machine is shared, and its bursts of other load last seconds). Left: the `{case}` "
         f"case's {n_base}-part character repeated side by side (a crowd in wider drawings) to 1..64 parts "
         "(default resolution). Right: its document at other "
         "resolutions, one knob at a time. Drawings' edges cached.",

@@ -44,9 +44,17 @@ def paired_median_ms(first, second, *, repeat: int = 50, warmup: int = 3) -> tup
     return statistics.median(a), statistics.median(b)
 
 
-def best_ms(function, *, repeat: int = 9) -> float:
-    """The fastest of ``repeat`` calls in milliseconds (after one warm-up): the least disturbed by other load."""
-    return min(times_ms(function, repeat=repeat, warmup=1))
+def best_of_rounds_ms(functions, *, rounds: int = 9) -> list:
+    """The fastest call of each function in milliseconds, the functions timed once each in every round, in turn
+    (after one warm-up each). A burst of other load on a shared host lasts seconds: timed in rounds, it slows
+    one call of every function, where calls timed back to back would lose all the calls of one."""
+    for function in functions:
+        function()
+    best = [float("inf")] * len(functions)
+    for _ in range(rounds):
+        for i, function in enumerate(functions):
+            best[i] = min(best[i], times_ms(function, repeat=1, warmup=0)[0])
+    return best
 
 
 def machine_speed_ms(*, repeat: int = 7) -> float:
