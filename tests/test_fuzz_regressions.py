@@ -220,3 +220,26 @@ def test_a_tube_that_encloses_no_volume_is_named_in_a_warning():
     default = reconstruct(doc, refine=False)
     assert closed_outward_finite(default) and default.parts["fz"].volume > 1e-5
     assert not any("encloses no volume" in w for w in default.warnings)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known (session 13, fuzzer seed 64491): a skeleton over blank paper that one view sees nearly end-on "
+    "(|sin| just over quadrant_radii's SAME_AXIS) has its depth semi-axis divided by that small sine; with no "
+    "edge to meet and its skeleton outside every outline, no bound holds the tube inside the drawings",
+)
+@pytest.mark.parametrize("refine", [False, True])
+def test_a_part_over_blank_paper_nearly_end_on_in_one_view_stays_inside_the_drawings(refine):
+    # along the sample's top edge, mostly along X: the side view sees it almost end-on (projected tangent 0.33)
+    doc = on_drawings("sample", [[534.0, 15.6], [41.7, 77.6]], [[354.6, 15.6], [520.4, 77.6]])
+    result = reconstruct(doc, refine=refine)
+    assert any("no edge found" in warning for warning in result.warnings)
+    low, high = result.parts["fz"].bounds
+    # the world box the two images span (the sample's side view is not flipped: Z = -(x - origin) / scale)
+    front, side = doc.views["front"], doc.views["side"]
+    x = (np.array([0, front.shape[1]]) - front.origin[0]) / front.pixels_per_unit
+    z = -(np.array([side.shape[1], 0]) - side.origin[0]) / side.pixels_per_unit
+    top = front.origin[1] / front.pixels_per_unit
+    assert x[0] <= low[0] and high[0] <= x[1], (low, high, x)
+    assert z[0] <= low[2] and high[2] <= z[1], (low, high, z)
+    assert high[1] <= top, (high, top)
