@@ -409,7 +409,7 @@ def erode_caps(part, index: int, cameras, skeletons, geometry, mesh, ring: int, 
         return mesh, warnings
     length = float(np.sum(np.linalg.norm(np.diff(centres, axis=0), axis=1)))
     spacing = length / max(samples - 1, 1)
-    ring_spacing = 2.0 * np.pi * float(np.mean(np.linalg.norm(rings[[0, -1]] - centres[[0, -1], None], axis=-1))) / ring
+    ring_spacing = 2.0 * np.pi * float(np.mean(np.linalg.norm(rims, axis=-1))) / ring
     spacing = min(spacing, ring_spacing)
     steps = [1 if end is None else _steps(end, spacing, settings) for end in ends]
     guess = rings.copy()

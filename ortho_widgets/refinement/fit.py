@@ -87,6 +87,14 @@ def _facing(pairs: np.ndarray, up: np.ndarray) -> np.ndarray:
     return np.where(up, pairs, pairs[:, :, ::-1])
 
 
+def _side_support(facing: np.ndarray, leans: np.ndarray) -> np.ndarray:
+    """(p, 2, s) the section's support along each side ray of the side view (never below 1e-12), from the
+    (p, 2, 2, s) semi-axes each ray faces (:func:`_facing`) and the (p, 2, 1, s) factors a and b take (the
+    rays' cos to e1 and sin to e2)."""
+    along = facing * leans
+    return np.maximum(np.hypot(along[:, 0], along[:, 1]), 1e-12)
+
+
 def fit_radii(
     skeletons, boundaries: dict, radii, *, scale: float, floor: float, settings: RefinementSettings
 ) -> np.ndarray:
@@ -141,15 +149,12 @@ def fit_radii(
         # each side sample informs the a and the b of the quadrant it faces (the two sides of a sample face
         # different quadrants: a+ and a-, b+ and b-)
         own = _facing(current[parts].reshape(p, 2, 2, s), up)
-        along = own * leans[parts]
-        support = np.maximum(np.hypot(along[:, 0], along[:, 1]), 1e-12)  # (p, 2, s)
+        support = _side_support(own, leans[parts])  # (p, 2, s)
         # the slopes are read where neither semi-axis is shorter than the support asked for: at a semi-axis near
         # zero the support's slope along it vanishes, and the whole residual would go to the other one, however
         # obliquely the view sees it (a side ray at cos 0.13 to e1 asked a for 7.7 times the target)
         evaluated = np.maximum(own, side_d[:, None])  # (p, 2, 2, s)
-        evaluated_along = evaluated * leans[parts]
-        evaluated_support = np.maximum(np.hypot(evaluated_along[:, 0], evaluated_along[:, 1]), 1e-12)
-        slopes = evaluated * leans_sq[parts] / evaluated_support[:, None]
+        slopes = evaluated * leans_sq[parts] / _side_support(evaluated, leans[parts])[:, None]
         slopes_sq = slopes**2
         # the residual is shared between a and b by their slopes (the least-norm step): each taking all of it
         # would, where both inform the support, overshoot it twice over
