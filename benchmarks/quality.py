@@ -134,14 +134,18 @@ def score(doc: Document, truth: trimesh.Trimesh, *, refine: bool, repeat: int = 
     return figures, result, targets
 
 
-def on_pencil(doc: Document, truth: trimesh.Trimesh) -> Document:
-    """``doc`` with its two drawings replaced by pencil drawings of ``truth`` (``synth``, :data:`PENCIL_SEED`).
+def pencil_drawings(doc: Document, truth: trimesh.Trimesh):
+    """``synth``'s pencil drawings of ``truth`` at the size of ``doc``'s drawings (:data:`PENCIL_SEED`)."""
+    shapes = {view: doc.views[view].pixels.shape[:2] for view in VIEW_NAMES}
+    return draw_views(truth, size=shapes, style="pencil", seed=PENCIL_SEED)
+
+
+def on_pencil(doc: Document, drawings) -> Document:
+    """``doc`` with its two drawings replaced by :func:`pencil_drawings` of its truth.
 
     The cases' drawings are ``synth``'s ink drawings of the same mesh at the same size, so the pencil ones share
     their calibration and every stroke applies as placed; a ValueError says so if they do not.
     """
-    shapes = {view: doc.views[view].pixels.shape[:2] for view in VIEW_NAMES}
-    drawings = draw_views(truth, size=shapes, style="pencil", seed=PENCIL_SEED)
     pencil = doc.copy()
     for view in VIEW_NAMES:
         spec = doc.views[view]
@@ -210,7 +214,7 @@ def run_cases(names: list[str], *, pictures: bool = True) -> dict:
     scores = {}
     for name in names:
         truth = load_truth(name)
-        results, per_case, targets = {}, {}, None
+        results, per_case, targets, pencil = {}, {}, None, None
         for label, file, refine in SETTINGS:
             path = CASES / name / file
             if not path.exists():
@@ -224,7 +228,8 @@ def run_cases(names: list[str], *, pictures: bool = True) -> dict:
                 )
                 by_part = zip(result.parts, figures.losses.extra_by_part, strict=True)
                 figures.worst_part = max(by_part, key=lambda item: item[1])
-                figures.pencil = score(on_pencil(doc, truth), truth, refine=refine, repeat=1)[0]
+                pencil = pencil_drawings(doc, truth) if pencil is None else pencil  # one drawing for both documents
+                figures.pencil = score(on_pencil(doc, pencil), truth, refine=refine, repeat=1)[0]
             per_case[label], results[label] = figures, result
             print(f"{name:12s} {label:24s} {format_row(figures)}")
             if figures.pencil is not None:

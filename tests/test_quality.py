@@ -72,7 +72,8 @@ def test_cases_are_complete_and_credited():
 def test_a_case_on_pencil_keeps_its_calibration_and_strokes():
     doc = Document.load(BENCHMARKS / "cases" / "chick" / "doc.json")
     truth = quality.load_truth("chick")
-    pencil = quality.on_pencil(doc, truth)
+    drawings = quality.pencil_drawings(doc, truth)
+    pencil = quality.on_pencil(doc, drawings)
     for view in ("front", "side"):
         ink, drawn = doc.views[view], pencil.views[view]
         assert drawn.origin == ink.origin and drawn.pixels_per_unit == ink.pixels_per_unit
@@ -84,4 +85,4 @@ def test_a_case_on_pencil_keeps_its_calibration_and_strokes():
     moved = doc.copy()
     moved.views["side"].pixels_per_unit *= 1.1
     with pytest.raises(ValueError, match="side: the pencil drawing's calibration"):
-        quality.on_pencil(moved, truth)
+        quality.on_pencil(moved, drawings)
