@@ -65,8 +65,9 @@ def test_a_curve_samples_the_same_bit_for_bit_alone_and_anywhere_in_a_batch():
         batch = SkeletonCurves(others[:place] + [turn] + others[place:]).evaluate(t)
         for got, want in zip(batch, alone, strict=True):
             assert np.array_equal(got[place], want[0])
+    batch = SkeletonCurves(others).evaluate(t)
     for index, points in enumerate(others):
-        for got, want in zip(SkeletonCurves(others).evaluate(t), SkeletonCurve(points).evaluate(t), strict=True):
+        for got, want in zip(batch, SkeletonCurve(points).evaluate(t), strict=True):
             assert np.array_equal(got[index], want)
 
 
