@@ -25,9 +25,9 @@ from .base_mesh.boundaries import (
     searched_sources,
     view_rays,
 )
-from .base_mesh.cross_sections import pole_directions, quadrant_radii, ring_offsets
+from .base_mesh.cross_sections import area_scale, pole_directions, quadrant_radii, ring_offsets
 from .base_mesh.skeletons import Skeletons, sample_skeletons
-from .base_mesh.sweep import signed_volumes, tube_faces, tube_vertices
+from .base_mesh.sweep import bound_to_box, signed_volumes, tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances
 from .document import Document, DocumentError
 from .geometry.cameras import VIEW_NAMES, StereoPair
@@ -258,7 +258,8 @@ def reconstruct(
         now = time.perf_counter()
         timings["sections"], clock = (now - clock) * 1e3, now
     bound = partial(bound_rings_to_outlines, doc, cameras, fields, skeletons, boundaries) if refine else None
-    meshes, geometry, more = build_meshes(skeletons, boundaries, radii, resolution, bound=bound)
+    box = cameras.image_box({view: fields[view].shape for view in VIEW_NAMES})
+    meshes, geometry, more = build_meshes(skeletons, boundaries, radii, resolution, box, bound=bound)
     warnings += more
     now = time.perf_counter()
     timings["mesh"], clock = (now - clock) * 1e3, now
@@ -472,15 +473,18 @@ def _row(rows, index):
     return None if rows is None else rows[index]
 
 
-def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, resolution: Resolution, *, bound=None):
+def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, resolution: Resolution, box, *, bound=None):
     """Sweep each part's sections into a closed mesh; returns (meshes, geometry) dicts by part name and the
     warnings (a tube that encloses no volume).
 
-    ``bound``: a function of the (c, s, r, 3) ring offsets returning them shortened (the refinement's
-    outline bound), or None.
+    ``box``: (low, high), the world box the images span; no ring vertex leaves it
+    (:func:`~ortho_widgets.base_mesh.sweep.bound_to_box`). ``bound``: a function of the (c, s, r, 3) ring
+    offsets returning them shortened (the refinement's outline bound), or None.
     """
     e1, e2 = skeletons.axes
     offsets = ring_offsets(skeletons.normals, skeletons.binormals, e1, e2, radii, resolution.ring)
+    reach = radii.max(axis=-1) * area_scale(resolution.ring)
+    offsets = bound_to_box(skeletons.positions, offsets, reach, *box)
     if bound is not None:
         offsets = bound(offsets)
     faces = tube_faces(resolution.samples, resolution.ring)

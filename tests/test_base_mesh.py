@@ -7,7 +7,15 @@ from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, arc, cameras, document_for, el
 
 from ortho_widgets import Document, reconstruct
 from ortho_widgets.base_mesh.boundaries import EdgeField, march_to_edges, ray_polyline_hits, view_rays
-from ortho_widgets.base_mesh.cross_sections import area_scale, ring_offsets
+from ortho_widgets.base_mesh.cross_sections import (
+    SAME_AXIS,
+    SOLVED_AXIS,
+    area_scale,
+    pole_directions,
+    quadrant_radii,
+    ring_offsets,
+)
+from ortho_widgets.base_mesh.sweep import bound_to_box
 from ortho_widgets.document import DocumentError, Part
 from ortho_widgets.geometry.raster import iou, mesh_silhouette
 
@@ -73,6 +81,55 @@ def test_rings_enclose_their_ellipse_and_keep_a_flat_section_wide(flatness, fram
     if flatness == 1.0:  # on a circle the vertices stay at the frame's angles: a tube does not twist
         angles = np.arctan2(ring[:, 1], ring[:, 0]) - frame_angle
         np.testing.assert_allclose(np.cos(angles), np.cos(np.linspace(0, 2 * np.pi, 32, endpoint=False)), atol=1e-12)
+
+
+def test_a_section_changes_continuously_as_its_skeleton_turns_until_both_views_measure_one_axis():
+    # T = unit(1, h, 1): as h goes 1 -> 0 the side view's measured direction turns onto the front view's
+    # (|sin| 0.87 -> 0); exact supports of an ellipse a = 0.2 (along e1), b = 0.4 (along e2)
+    h = np.linspace(1.0, 0.0, 4001)
+    tangents = np.column_stack((np.ones_like(h), h, np.ones_like(h))) / np.sqrt(2.0 + h * h)[:, None]
+    e1, m_side = pole_directions(tangents)
+    e2 = np.cross(tangents, e1)
+    cos, sin = (m_side * e1).sum(axis=1), np.abs((m_side * e2).sum(axis=1))
+    a, b = 0.2, 0.4
+    support = np.sqrt(a * a * cos * cos + b * b * sin * sin)
+    radii = quadrant_radii(np.full((len(h), 2), a), np.column_stack((support, support)), e1, e2, m_side)
+    np.testing.assert_allclose(radii[:, :2], a)
+    assert (sin > SOLVED_AXIS).any() and (sin < SAME_AXIS).any()
+    np.testing.assert_allclose(radii[sin >= SOLVED_AXIS, 2:], b, rtol=1e-12)  # solved where it is well posed
+    np.testing.assert_allclose(radii[sin <= SAME_AXIS, 2:], a, rtol=1e-12)  # a circle where nobody sees e2
+    # no jump anywhere: a step of at most 0.0004 in |sin| moves b by at most 0.002 (it jumped by b - a = 0.2
+    # at SAME_AXIS)
+    assert np.abs(np.diff(sin)).max() < 4e-4
+    assert np.abs(np.diff(radii[:, 2])).max() < 2e-3
+    blended = (sin > SAME_AXIS) & (sin < SOLVED_AXIS)
+    assert ((radii[blended, 2] > a) & (radii[blended, 2] < b)).all()
+
+
+def test_rings_are_bounded_by_the_image_box_along_their_offsets():
+    low, high = np.array([-1.0, 0.0, -1.0]), np.array([1.0, 2.0, 1.0])
+    angles = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+    circle = np.column_stack((np.cos(angles), np.sin(angles), np.zeros(16)))  # in the X-Y plane
+    centres = np.array([[[0.0, 1.0, 0.0], [0.7, 1.0, 0.0]]])  # (1, 2, 3)
+    offsets = np.stack((0.5 * circle, 0.5 * circle))[None]  # (1, 2, 16, 3): the second crosses X = 1
+    reach = np.full((1, 2), 0.5)
+    bounded = bound_to_box(centres, offsets, reach, low, high)
+    vertices = centres[:, :, None] + bounded
+    assert (vertices >= low - 1e-12).all() and (vertices <= high + 1e-12).all()
+    np.testing.assert_array_equal(bounded[0, 0], offsets[0, 0])  # the ring inside keeps every vertex
+    crossing = offsets[0, 1, :, 0] > 0.3
+    assert crossing.any()
+    np.testing.assert_allclose(vertices[0, 1, crossing, 0], 1.0)  # stopped on the wall X = 1...
+    # ...along their own offsets, shortened, not turned
+    np.testing.assert_allclose(np.cross(bounded[0, 1], offsets[0, 1]), 0.0, atol=1e-12)
+    np.testing.assert_array_equal(bounded[0, 1, ~crossing], offsets[0, 1, ~crossing])
+    # a ring wholly inside comes back as the same array (no copy on every update)
+    inside = offsets[:, :1].copy()
+    assert bound_to_box(centres[:, :1], inside, reach[:, :1], low, high) is inside
+    # a centre past a wall (a skeleton drawn off an image) is not pulled by that wall
+    outside = np.array([[[1.2, 1.0, 0.0]]])
+    kept = bound_to_box(outside, 0.5 * circle[None, None], reach[:, :1], low, high)
+    np.testing.assert_array_equal(kept, 0.5 * circle[None, None])
 
 
 def test_curved_skeleton():

@@ -70,3 +70,27 @@ def test_bad_cameras_and_shapes_are_named():
         pair().front.project([[1.0, 2.0]])
     with pytest.raises(ValueError, match="correspond"):
         pair().triangulate([[1.0, 2.0]], [[1.0, 2.0], [3.0, 4.0]])
+
+
+@pytest.mark.parametrize("flip", [False, True])
+def test_the_image_box_is_what_both_images_span(flip):
+    cams = pair(flip)
+    shapes = {"front": (500, 400), "side": (460, 300)}  # (height, width)
+    low, high = cams.image_box(shapes)
+    rng = np.random.default_rng(2)
+    world = rng.uniform(low, high, size=(200, 3))
+    for view, (height, width) in shapes.items():
+        pixels = cams[view].project(world)
+        assert (
+            (pixels >= -1e-9).all() and (pixels[:, 0] <= width + 1e-9).all() and (pixels[:, 1] <= height + 1e-9).all()
+        )
+    # each wall is an image's edge: X the front's columns, Z the side's, Y the rows both images reach
+    corners = cams.front.project(np.array([low, high]))
+    np.testing.assert_allclose(sorted(corners[:, 0]), [0.0, 400.0], atol=1e-9)
+    side_columns = cams.side.project(np.array([low, high]))[:, 0]
+    np.testing.assert_allclose(sorted(side_columns), [0.0, 300.0], atol=1e-9)
+    rows = {view: cams[view].pixel_row(np.array([low[1], high[1]])) for view in shapes}
+    # the front image (rows 0-500, origin row 480 at 220 px/unit) reaches Y in [-0.09, 2.18], the side (0-460,
+    # 470, 200) [0.05, 2.35]: the box is [0.05, 2.18]
+    np.testing.assert_allclose([low[1], high[1]], [(470 - 460) / 200, 480 / 220], atol=1e-12)
+    assert rows["front"].min() == pytest.approx(0.0) and rows["side"].max() == pytest.approx(460.0)

@@ -222,15 +222,11 @@ def test_a_tube_that_encloses_no_volume_is_named_in_a_warning():
     assert not any("encloses no volume" in w for w in default.warnings)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known (session 13, fuzzer seed 64491): a skeleton over blank paper that one view sees nearly end-on "
-    "(|sin| just over quadrant_radii's SAME_AXIS) has its depth semi-axis divided by that small sine; with no "
-    "edge to meet and its skeleton outside every outline, no bound holds the tube inside the drawings",
-)
 @pytest.mark.parametrize("refine", [False, True])
 def test_a_part_over_blank_paper_nearly_end_on_in_one_view_stays_inside_the_drawings(refine):
-    # along the sample's top edge, mostly along X: the side view sees it almost end-on (projected tangent 0.33)
+    # fuzzer seed 64491: along the sample's top edge, mostly along X, over blank paper; the side view sees it
+    # almost end-on (projected tangent 0.33, |sin| 0.37 between the measured directions), and its tube reached
+    # 4.07 units in depth on drawings 1.6 units wide (refined: Y = 2.45 above the image's top, 1.43)
     doc = on_drawings("sample", [[534.0, 15.6], [41.7, 77.6]], [[354.6, 15.6], [520.4, 77.6]])
     result = reconstruct(doc, refine=refine)
     assert any("no edge found" in warning for warning in result.warnings)
@@ -240,6 +236,7 @@ def test_a_part_over_blank_paper_nearly_end_on_in_one_view_stays_inside_the_draw
     x = (np.array([0, front.shape[1]]) - front.origin[0]) / front.pixels_per_unit
     z = -(np.array([side.shape[1], 0]) - side.origin[0]) / side.pixels_per_unit
     top = front.origin[1] / front.pixels_per_unit
-    assert x[0] <= low[0] and high[0] <= x[1], (low, high, x)
-    assert z[0] <= low[2] and high[2] <= z[1], (low, high, z)
-    assert high[1] <= top, (high, top)
+    eps = 1e-9  # vertices the bound stops on a wall lie there to round-off
+    assert x[0] - eps <= low[0] and high[0] <= x[1] + eps, (low, high, x)
+    assert z[0] - eps <= low[2] and high[2] <= z[1] + eps, (low, high, z)
+    assert high[1] <= top + eps, (high, top)

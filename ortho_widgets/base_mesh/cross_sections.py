@@ -19,6 +19,8 @@ from ..geometry.vectors import cross, dot, stack_last, unit
 END_ON = 0.25
 #: below this |sin| between the two measured directions both views see the same axis: circular section
 SAME_AXIS = 0.3
+#: from SAME_AXIS up to this |sin| the solved semi-axis b blends into the circle's (:func:`quadrant_radii`)
+SOLVED_AXIS = 0.5
 
 
 def pole_directions(tangents: np.ndarray):
@@ -63,7 +65,10 @@ def quadrant_radii(front: np.ndarray, side: np.ndarray, e1: np.ndarray, e2: np.n
     The front view measures along ``e1 = m_front`` directly. The side view measures the section's
     support (its silhouette distance) along ``m_side``, which need not be perpendicular to ``e1``; for a
     quarter ellipse with semi-axes (a, b) the support along a unit direction u is
-    ``sqrt(a^2 (u.e1)^2 + b^2 (u.e2)^2)``, solved here for b.
+    ``sqrt(a^2 (u.e1)^2 + b^2 (u.e2)^2)``, solved here for b. Where the two views measure nearly the same
+    direction (``|sin| = |m_side . e2|`` below :data:`SAME_AXIS`) nobody sees e2 and the section is a circle
+    (b = the mean a); up to :data:`SOLVED_AXIS` the solved b blends into it, so the section changes
+    continuously as a skeleton turns.
 
     Parameters
     ----------
@@ -87,9 +92,13 @@ def quadrant_radii(front: np.ndarray, side: np.ndarray, e1: np.ndarray, e2: np.n
     a_for = np.where(along_plus, front, front[..., ::-1]) * abs_cos[..., None]
     s = np.maximum(abs_sin, 1e-12)[..., None]
     b = np.sqrt(np.maximum(toward**2 - a_for**2, (0.05 * toward) ** 2)) / s
-    circular = (abs_sin < SAME_AXIS)[..., None]
     mean_a = 0.5 * (front[..., 0:1] + front[..., 1:2])
-    return np.concatenate((front, np.where(circular, mean_a, b)), axis=-1)
+    # the solved b carries the side view's error times 1 / |sin|: between SAME_AXIS and SOLVED_AXIS it blends
+    # into the circle's (smoothstep weight), so that a section does not jump when a skeleton turns past SAME_AXIS
+    x = np.clip((abs_sin - SAME_AXIS) / (SOLVED_AXIS - SAME_AXIS), 0.0, 1.0)[..., None]
+    solved = x * x * (3.0 - 2.0 * x)
+    # (where the weight is 0 the solved b is left out whole: it may not be finite there)
+    return np.concatenate((front, np.where(solved > 0.0, mean_a + solved * (b - mean_a), mean_a)), axis=-1)
 
 
 @lru_cache(maxsize=16)

@@ -55,6 +55,39 @@ def tube_vertices(centres: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     return vertices
 
 
+def bound_to_box(centres: np.ndarray, offsets: np.ndarray, reach: np.ndarray, low: np.ndarray, high: np.ndarray):
+    """Ring offsets shortened so that no vertex leaves the box ``low``-``high`` (the world box the two images
+    span, :meth:`~ortho_widgets.geometry.cameras.StereoPair.image_box`): each vertex moves toward its centre
+    until it lies on the box, so a ring keeps its shape where it stays inside. A coordinate whose centre lies
+    outside the box (a skeleton drawn past an image's edge) does not bound its vertices.
+
+    Parameters
+    ----------
+    centres : (c, s, 3) float, skeleton samples
+    offsets : (c, s, r, 3) float, ring vertices relative to their centre
+    reach : (c, s) float, at least each ring's farthest vertex distance (only rings that reach a wall are read)
+    low, high : (3,) float
+
+    Returns
+    -------
+    (c, s, r, 3) float, ``offsets`` scaled by a factor in [0, 1] per vertex (the same array when every ring
+    is inside)
+    """
+    ball = reach[..., None]
+    near = ((centres - ball < low) | (centres + ball > high)).any(axis=-1).nonzero()
+    if not near[0].size:
+        return offsets
+    centre, ring = centres[near][:, None], offsets[near]  # (n, 1, 3), (n, r, 3)
+    vertices = centre + ring
+    # each coordinate past a wall its centre is inside of gives the share of the offset that reaches the wall
+    past = ((vertices > high) & (centre <= high)) | ((vertices < low) & (centre >= low))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        room = np.where(ring > 0, high - centre, low - centre) / ring
+    bounded = offsets.copy()
+    bounded[near] = ring * np.where(past, room, 1.0).min(axis=-1, keepdims=True)
+    return bounded
+
+
 def signed_volumes(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """(c,) the volumes that c closed meshes of one topology enclose, negative for one inside out.
 

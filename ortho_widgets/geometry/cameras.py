@@ -171,6 +171,30 @@ class StereoPair:
         points = stack_last((front_h, y, z))
         return points, np.abs(front_y - side_y) * max(self.front.pixels_per_unit, self.side.pixels_per_unit)
 
+    def image_box(self, shapes: dict) -> tuple[np.ndarray, np.ndarray]:
+        """The world box the two images span: X across the front image, Z across the side image, Y where
+        both images' rows reach (each view shows the whole character, so nothing of it lies outside).
+
+        Parameters
+        ----------
+        shapes : view name -> (height, width) of its image, in pixels
+
+        Returns
+        -------
+        low, high : (3,) float
+        """
+        spans = {}  # view -> (h at column 0, h at the last column's edge), (Y at the bottom edge, Y at row 0)
+        for view in VIEW_NAMES:
+            camera, (height, width) = self[view], shapes[view]
+            (x0, y0), k = camera.origin, camera.pixels_per_unit
+            spans[view] = (-x0 / k, (width - x0) / k), ((y0 - height) / k, y0 / k)
+        x, front_y = spans["front"]
+        side_h, side_y = spans["side"]
+        z = sorted(h * self.side.horizontal_axis[2] for h in side_h)
+        low = np.array([x[0], max(front_y[0], side_y[0]), z[0]])
+        high = np.array([x[1], min(front_y[1], side_y[1]), z[1]])
+        return low, high
+
     def epipolar_row(self, view: str, pixels) -> np.ndarray:
         """(n, 2) pixels in ``view`` -> (n,) the pixel row of their epipolar lines in the other view."""
         plane = self[view].pixels_to_plane(pixels)
