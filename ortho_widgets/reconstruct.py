@@ -461,6 +461,16 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     return np.maximum(radii, floor), warnings
 
 
+def _flattened_by_the_box(centres, unboxed, boxed, faces) -> bool:
+    """Whether the image box took a flat tube's volume: ``unboxed`` and ``boxed`` (s, r, 3) ring offsets about
+    (s, 3) ``centres``, before and after :func:`~ortho_widgets.base_mesh.sweep.bound_to_box`."""
+    if boxed is unboxed or np.array_equal(boxed, unboxed):
+        return False
+    tube = tube_vertices(centres, unboxed)
+    extent = tube.max(axis=0) - tube.min(axis=0)
+    return abs(signed_volumes(tube[None], faces)[0]) > _FLAT_TUBE * float(extent @ extent) ** 1.5
+
+
 def _finite_mean(values: np.ndarray) -> np.ndarray:
     """(c, 1, 1) mean of each part's finite values in (c, s, 2) ``values`` (NaN for a part with none)."""
     finite = np.isfinite(values)
@@ -484,6 +494,7 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
     e1, e2 = skeletons.axes
     offsets = ring_offsets(skeletons.normals, skeletons.binormals, e1, e2, radii, resolution.ring)
     reach = radii.max(axis=-1) * area_scale(resolution.ring)
+    unboxed = offsets
     offsets = bound_to_box(skeletons.positions, offsets, reach, *box)
     if bound is not None:
         offsets = bound(offsets)
@@ -505,10 +516,13 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
     extents = stacked.max(axis=1) - stacked.min(axis=1)
     diagonals_cubed = np.einsum("ij,ij->i", extents, extents) ** 1.5
     for index in (np.abs(volumes) <= _FLAT_TUBE * diagonals_cubed).nonzero()[0]:
-        warnings.append(
-            f"part {skeletons.names[index]!r}: its tube encloses no volume (its skeleton ends where it began, or "
-            "runs back along itself, at this resolution); draw the skeleton once along the part"
-        )
+        if _flattened_by_the_box(skeletons.positions[index], unboxed[index], offsets[index], faces):
+            why = "it lies along the edge of the drawing, and nothing of the character lies outside the images"
+            advice = "draw its skeleton inside the drawing"
+        else:
+            why = "its skeleton ends where it began, or runs back along itself, at this resolution"
+            advice = "draw the skeleton once along the part"
+        warnings.append(f"part {skeletons.names[index]!r}: its tube encloses no volume ({why}); {advice}")
     for index, name in enumerate(skeletons.names):
         oriented = faces[:, ::-1] if inside_out[index] else faces
         meshes[name] = trimesh.Trimesh(tubes[index], oriented, process=False, validate=False)

@@ -126,10 +126,13 @@ def test_rings_are_bounded_by_the_image_box_along_their_offsets():
     # a ring wholly inside comes back as the same array (no copy on every update)
     inside = offsets[:, :1].copy()
     assert bound_to_box(centres[:, :1], inside, reach[:, :1], low, high) is inside
-    # a centre past a wall (a skeleton drawn off an image) is not pulled by that wall
+    # a centre past a wall (a skeleton curving out of an image between its key points): its vertices reach no
+    # farther out than it, and those that turn back inside keep their offsets
     outside = np.array([[[1.2, 1.0, 0.0]]])
-    kept = bound_to_box(outside, 0.5 * circle[None, None], reach[:, :1], low, high)
-    np.testing.assert_array_equal(kept, 0.5 * circle[None, None])
+    kept = bound_to_box(outside, 0.5 * circle[None, None], reach[:, :1], low, high)[0, 0]
+    inward = circle[:, 0] <= 0
+    np.testing.assert_allclose(kept[~inward, 0], 0.0, atol=1e-15)
+    np.testing.assert_array_equal(kept[inward], 0.5 * circle[inward])
 
 
 def test_curved_skeleton():

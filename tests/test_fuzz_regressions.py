@@ -230,13 +230,35 @@ def test_a_part_over_blank_paper_nearly_end_on_in_one_view_stays_inside_the_draw
     doc = on_drawings("sample", [[534.0, 15.6], [41.7, 77.6]], [[354.6, 15.6], [520.4, 77.6]])
     result = reconstruct(doc, refine=refine)
     assert any("no edge found" in warning for warning in result.warnings)
-    low, high = result.parts["fz"].bounds
-    # the world box the two images span (the sample's side view is not flipped: Z = -(x - origin) / scale)
+    assert_inside_the_images(doc, result.parts["fz"])
+
+
+def assert_inside_the_images(doc, mesh):
+    """The mesh lies in the world box the two images span (neither drawing's side view is flipped)."""
+    low, high = mesh.bounds
     front, side = doc.views["front"], doc.views["side"]
+    assert not side.flip  # Z = -(x - origin) / scale
     x = (np.array([0, front.shape[1]]) - front.origin[0]) / front.pixels_per_unit
     z = -(np.array([side.shape[1], 0]) - side.origin[0]) / side.pixels_per_unit
-    top = front.origin[1] / front.pixels_per_unit
+    y = (front.origin[1] - np.array([front.shape[0], 0])) / front.pixels_per_unit
     eps = 1e-9  # vertices the bound stops on a wall lie there to round-off
     assert x[0] - eps <= low[0] and high[0] <= x[1] + eps, (low, high, x)
     assert z[0] - eps <= low[2] and high[2] <= z[1] + eps, (low, high, z)
-    assert high[1] <= top + eps, (high, top)
+    assert y[0] - eps <= low[1] and high[1] <= y[1] + eps, (low, high, y)
+
+
+def test_a_tube_the_image_box_flattens_is_told_to_lie_inside_the_drawing():
+    # fuzzer seeds 66799 and 66811: two sections from corner to corner of both images, each on a corner of
+    # the box; the box presses them flat, and the warning had blamed a skeleton that runs back on itself
+    doc = on_drawings("dog", [[512.0, 19.0], [0.0, 120.0]], [[512.0, 19.0], [0.0, 120.0]])
+    for refine in (False, True):
+        flat = reconstruct(doc, refine=refine, samples=2, ring=5)
+        mesh = flat.parts["fz"]
+        assert abs(signed_volumes(mesh.vertices[None], mesh.faces)[0]) < 1e-12
+        assert any(
+            "'fz': its tube encloses no volume (it lies along the edge of the drawing" in w for w in flat.warnings
+        )
+        assert not any("runs back along itself" in w for w in flat.warnings)
+        default = reconstruct(doc, refine=refine)
+        assert closed_outward_finite(default) and not any("encloses no volume" in w for w in default.warnings)
+        assert_inside_the_images(doc, default.parts["fz"])

@@ -58,8 +58,9 @@ def tube_vertices(centres: np.ndarray, offsets: np.ndarray) -> np.ndarray:
 def bound_to_box(centres: np.ndarray, offsets: np.ndarray, reach: np.ndarray, low: np.ndarray, high: np.ndarray):
     """Ring offsets shortened so that no vertex leaves the box ``low``-``high`` (the world box the two images
     span, :meth:`~ortho_widgets.geometry.cameras.StereoPair.image_box`): each vertex moves toward its centre
-    until it lies on the box, so a ring keeps its shape where it stays inside. A coordinate whose centre lies
-    outside the box (a skeleton drawn past an image's edge) does not bound its vertices.
+    until it lies on the box, so a ring keeps its shape where it stays inside. Where a centre lies past a wall
+    (a skeleton curving out past an image's edge between key points inside it), its vertices reach no farther
+    out than the centre.
 
     Parameters
     ----------
@@ -79,10 +80,11 @@ def bound_to_box(centres: np.ndarray, offsets: np.ndarray, reach: np.ndarray, lo
         return offsets
     centre, ring = centres[near][:, None], offsets[near]  # (n, 1, 3), (n, r, 3)
     vertices = centre + ring
-    # each coordinate past a wall its centre is inside of gives the share of the offset that reaches the wall
-    past = ((vertices > high) & (centre <= high)) | ((vertices < low) & (centre >= low))
+    wall_high, wall_low = np.maximum(high, centre), np.minimum(low, centre)  # (n, 1, 3): a centre outside is its wall
+    # each coordinate past its wall gives the share of the offset that reaches the wall
+    past = (vertices > wall_high) | (vertices < wall_low)
     with np.errstate(divide="ignore", invalid="ignore"):
-        room = np.where(ring > 0, high - centre, low - centre) / ring
+        room = np.where(ring > 0, wall_high - centre, wall_low - centre) / ring
     bounded = offsets.copy()
     bounded[near] = ring * np.where(past, room, 1.0).min(axis=-1, keepdims=True)
     return bounded
