@@ -23,9 +23,10 @@ from .base_mesh.boundaries import (
     fill_missing,
     search_views,
     searched_sources,
+    skeleton_reach,
     view_rays,
 )
-from .base_mesh.cross_sections import area_scale, pole_directions, quadrant_radii, ring_offsets
+from .base_mesh.cross_sections import area_scale, end_on_samples, pole_directions, quadrant_radii, ring_offsets
 from .base_mesh.skeletons import Skeletons, sample_skeletons
 from .base_mesh.sweep import bound_to_box, signed_volumes, tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances
@@ -235,6 +236,7 @@ def reconstruct(
         cameras,
         skeletons.positions,
         {view: getattr(skeletons, f"m_{view}") for view in VIEW_NAMES},
+        dict(zip(VIEW_NAMES, end_on_samples(skeletons.tangents), strict=True)),
         joined=joined_fields(fields),
     )
     if refine:
@@ -380,11 +382,13 @@ def _context_rows(geometries, cameras) -> _ContextRows:
 
 def _new_context_rows(geometries, cameras) -> _ContextRows:
     rays = [_RAYS.get((id(g), cameras), partial(_part_rays, g, cameras), keep=(g,)) for g in geometries]
+    end_on = dict(zip(VIEW_NAMES, end_on_samples(np.array([g.tangents for g in geometries])), strict=True))
     boundaries, settled = {}, {}
     for view in VIEW_NAMES:
         first = np.array([g.first_hits[view] for g in geometries])
         origins, directions, scale = (np.array([r[view][k] for r in rays]) for k in range(3))
-        boundaries[view] = ViewBoundaries(origins, directions, scale, first, searched_sources(first))
+        reach = skeleton_reach(origins, directions, end_on[view])
+        boundaries[view] = ViewBoundaries(origins, directions, scale, first, searched_sources(first), reach)
         settled[view] = (
             np.array([g.distances[view] for g in geometries]),
             np.array([g.sources[view] for g in geometries]),
@@ -409,7 +413,7 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     :class:`EdgeField`, to say when a part's samples stand on a line (a ray from there measures nothing).
     """
     warnings = []
-    world = {view: fill_missing(boundaries[view].world(), skeletons.t) for view in VIEW_NAMES}
+    world = {view: fill_missing(boundaries[view].section_extents(), skeletons.t) for view in VIEW_NAMES}
     for view in VIEW_NAMES:
         vb: ViewBoundaries = boundaries[view]
         # hidden samples (OCCLUDED) are the refinement's to report, and those an erosion stroke's cap redraws

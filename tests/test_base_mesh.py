@@ -6,7 +6,7 @@ import trimesh
 from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, arc, cameras, document_for, elliptic_tube
 
 from ortho_widgets import Document, reconstruct
-from ortho_widgets.base_mesh.boundaries import EdgeField, march_to_edges, ray_polyline_hits, view_rays
+from ortho_widgets.base_mesh.boundaries import EdgeField, march_to_edges, ray_polyline_hits, skeleton_reach, view_rays
 from ortho_widgets.base_mesh.cross_sections import (
     SAME_AXIS,
     SOLVED_AXIS,
@@ -162,6 +162,37 @@ def test_horizontal_part_seen_end_on_in_the_side_view():
     radii = result.geometry["part"].radii[5:-5]
     np.testing.assert_allclose(radii, np.array([[0.2, 0.2, 0.3, 0.3]]).repeat(len(radii), 0), rtol=0.05)
     assert_matches_truth(result, truth, masks, min_iou=0.97)
+
+
+@pytest.mark.parametrize("degrees", [6.0, 10.0, 14.0])
+def test_a_part_turned_off_the_side_views_axis_is_not_measured_deeper_by_its_own_length(degrees):
+    # a tube along X turned about Y: the side view sees it nearly end-on (projected tangent < 0.25), its rays
+    # run along the short projected skeleton and meet the outline of the whole tube; it measured b 0.28-0.36
+    # for 0.22 (volume 1.26-1.62 times the truth) before the skeleton's own reach was taken off
+    centre, half = np.array([0.0, 1.0, 0.0]), np.array([0.55, 0.0, 0.0])
+    x = np.linspace(-1.0, 1.0, 100)[:, None]
+    truth = elliptic_tube(centre + x * half, 0.12, 0.22)
+    turn = trimesh.transformations.rotation_matrix(np.radians(degrees), [0, 1, 0], point=centre)
+    truth.apply_transform(turn)
+    doc, masks = document_for(truth, trimesh.transform_points(np.array([centre - half, centre, centre + half]), turn))
+    for refine in (False, True):
+        result = reconstruct(doc, refine=refine)
+        np.testing.assert_allclose(result.geometry["part"].radii[5:-5, 2:], 0.22, rtol=0.03)
+        assert result.parts["part"].volume == pytest.approx(truth.volume, rel=0.02)
+    assert_matches_truth(result, truth, masks, min_iou=0.97)
+
+
+def test_the_skeleton_reach_is_its_own_extent_along_the_rays_of_the_end_on_samples():
+    # one part: five samples along +x in pixels, the middle three seen end-on with rays along +x; one part none
+    origins = np.zeros((2, 5, 2))
+    origins[:, :, 0] = [10.0, 12.0, 15.0, 19.0, 20.0]
+    directions = np.tile([1.0, 0.0], (2, 5, 1))
+    directions[0, 3] = [0.0, 1.0]  # a ray across the skeleton sees none of it
+    end_on = np.array([[False, True, True, True, False], [False] * 5])
+    reach = skeleton_reach(origins, directions, end_on)
+    np.testing.assert_allclose(reach[0, :, 0], [0.0, 8.0, 5.0, 0.0, 0.0])
+    np.testing.assert_allclose(reach[0, :, 1], [0.0, 2.0, 5.0, 0.0, 0.0])
+    np.testing.assert_array_equal(reach[1], 0.0)
 
 
 def test_every_part_is_closed_and_outward():

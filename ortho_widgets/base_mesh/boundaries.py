@@ -369,6 +369,8 @@ class ViewBoundaries:
     pixels_per_unit : (c, s) float, pixels per world unit along those directions
     distance : (c, s, 2) float, pixels from the skeleton to the boundary along +m and -m (NaN: none)
     source : (c, s, 2) int8, :class:`Source` codes
+    skeleton_reach : (c, s, 2) float, pixels the part's own projected skeleton reaches beyond each sample
+        along +m and -m where the view sees the part end-on (:func:`skeleton_reach`), 0 elsewhere
     hidden : (c, s, 2, 2) float or None, for samples hidden behind nearer parts (``Source.OCCLUDED``):
         pixels along the ray to the first and the last occluder line it met (NaN elsewhere, and where
         the skeleton sample itself is covered); set by the refinement
@@ -383,6 +385,7 @@ class ViewBoundaries:
     pixels_per_unit: np.ndarray
     distance: np.ndarray
     source: np.ndarray
+    skeleton_reach: np.ndarray
     hidden: np.ndarray | None = None
     first: np.ndarray | None = None
     contacts: list | None = None
@@ -393,9 +396,10 @@ class ViewBoundaries:
         distance = self.distance if distance is None else distance
         return self.origins[:, :, None, :] + _SIDES * distance[..., None] * self.directions[:, :, None, :]
 
-    def world(self) -> np.ndarray:
-        """(c, s, 2) float, the distances in world units."""
-        return self.distance / self.pixels_per_unit[..., None]
+    def section_extents(self) -> np.ndarray:
+        """(c, s, 2) float, world units: how far each sample's own section reaches along +m and -m, the
+        boundary distances less :attr:`skeleton_reach` (not below 0)."""
+        return np.maximum(self.distance - self.skeleton_reach, 0.0) / self.pixels_per_unit[..., None]
 
     def take(self, index) -> ViewBoundaries:
         """The rows of the parts at positions ``index`` (a sequence of ints), in that order."""
@@ -413,7 +417,7 @@ class ViewBoundaries:
 
 
 #: the ViewBoundaries fields with one row per part, in constructor order
-_ROWS = ("origins", "directions", "pixels_per_unit", "distance", "source")
+_ROWS = ("origins", "directions", "pixels_per_unit", "distance", "source", "skeleton_reach")
 
 
 #: ray origins (pixels) and directions are rounded to this many decimals (see :func:`view_rays`)
@@ -450,7 +454,7 @@ SIDE_SIGNS.flags.writeable = False
 _SIDES = SIDE_SIGNS[:, None]
 
 
-def search_views(fields: dict, cameras, positions, measured: dict, *, joined=None) -> dict:
+def search_views(fields: dict, cameras, positions, measured: dict, end_on: dict, *, joined=None) -> dict:
     """Eq. 3 in every view for every skeleton sample of every part, on both sides of the skeleton, in one
     march (the views' fields side by side). Each ray's reach is its image's diagonal.
 
@@ -460,6 +464,8 @@ def search_views(fields: dict, cameras, positions, measured: dict, *, joined=Non
     cameras : view name -> camera (a :class:`~ortho_widgets.geometry.cameras.StereoPair`)
     positions : (c, s, 3) float, skeleton samples
     measured : view name -> (c, s, 3) unit section directions that view measures
+    end_on : view name -> (c, s) bool, the samples that view sees end-on
+        (:func:`~ortho_widgets.base_mesh.cross_sections.end_on_samples`)
     joined : ``EdgeField.side_by_side`` of the fields in ``fields``' order, if already made
 
     Returns
@@ -489,8 +495,40 @@ def search_views(fields: dict, cameras, positions, measured: dict, *, joined=Non
         origins, directions, scale = rays[name]
         d = distance[offset : offset + 2 * c * s].reshape(c, s, 2)
         offset += 2 * c * s
-        result[name] = ViewBoundaries(origins, directions, scale, d, searched_sources(d))
+        reach = skeleton_reach(origins, directions, end_on[name])
+        result[name] = ViewBoundaries(origins, directions, scale, d, searched_sources(d), reach)
     return result
+
+
+def skeleton_reach(origins: np.ndarray, directions: np.ndarray, end_on: np.ndarray) -> np.ndarray:
+    """How far each part's own projected skeleton reaches beyond its samples along their rays, where a view
+    sees the part end-on.
+
+    There the ray runs along the short projected skeleton, and the outline it meets is that of the whole
+    part, the envelope of its sections: past the sample by the skeleton's own extent along the ray, then
+    by the section's. A tube of equal sections turned 14 degrees from the side view's axis measured its
+    sections 1.6 times too deep without this (``docs/method.md``).
+
+    Parameters
+    ----------
+    origins : (c, s, 2) float, pixels of the skeleton samples
+    directions : (c, s, 2) float, unit pixel directions of +m
+    end_on : (c, s) bool
+
+    Returns
+    -------
+    (c, s, 2) float: pixels, max(0, max over the part's samples j of (origin_j - origin_i) . (+/-direction_i))
+    where ``end_on``, 0 elsewhere
+    """
+    reach = np.zeros(origins.shape[:2] + (2,))
+    for part in end_on.any(axis=1).nonzero()[0]:
+        rows = end_on[part].nonzero()[0]
+        # (k, s): every sample's offset from each end-on sample, along that sample's ray
+        along = (origins[part][None] - origins[part, rows][:, None]) @ directions[part, rows][..., None]
+        along = along[..., 0]
+        reach[part, rows, 0] = np.maximum(along.max(axis=1), 0.0)
+        reach[part, rows, 1] = np.maximum(-along.min(axis=1), 0.0)
+    return reach
 
 
 def searched_sources(distance: np.ndarray) -> np.ndarray:

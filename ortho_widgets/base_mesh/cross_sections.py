@@ -35,8 +35,7 @@ def pole_directions(tangents: np.ndarray):
     m_front, m_side : (..., 3) unit vectors perpendicular to the tangents
     """
     tx, ty, tz = tangents[..., 0], tangents[..., 1], tangents[..., 2]
-    end_on_front = np.hypot(tx, ty) < END_ON
-    end_on_side = np.hypot(ty, tz) < END_ON
+    end_on_front, end_on_side = end_on_samples(tangents)
     # unit(T x (0, 0, 1)) = unit((ty, -tx, 0)) and unit(T x (1, 0, 0)) = unit((0, tz, -ty)), per coordinate
     # (the same arithmetic: the zero coordinate adds nothing to the squared length)
     zero = np.zeros(tx.shape)  # (np.zeros_like's Python wrapper costs more)
@@ -50,6 +49,13 @@ def pole_directions(tangents: np.ndarray):
     if end_on_side.any():
         m_side = np.where(end_on_side[..., None], unit(cross(tangents, m_front)), m_side)
     return m_front, m_side
+
+
+def end_on_samples(tangents: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(...) bool each: the samples the front and the side view see end-on (their projected unit tangent is
+    shorter than :data:`END_ON`), from (..., 3) unit ``tangents``."""
+    ty = tangents[..., 1]
+    return np.hypot(tangents[..., 0], ty) < END_ON, np.hypot(ty, tangents[..., 2]) < END_ON
 
 
 def _length(u: np.ndarray, v: np.ndarray) -> np.ndarray:

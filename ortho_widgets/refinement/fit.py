@@ -53,7 +53,9 @@ def _view_terms(vb: ViewBoundaries, settings: RefinementSettings):
     part's own paper without a line: the hidden boundary lies at least that far (:attr:`ViewBoundaries.hidden`;
     the floor is NaN where no bound applies: a boundary was found, or the skeleton itself is covered).
     """
-    distance = _across(vb.distance)
+    # the section's own share of each boundary distance (past the part's own skeleton where it is seen end-on)
+    reach = _across(vb.skeleton_reach)
+    distance = np.maximum(_across(vb.distance) - reach, 0.0)
     pixels_per_unit = vb.pixels_per_unit[:, None, :]
     scale_squared = pixels_per_unit**2
     # a plain int: an IntEnum member in a numpy expression costs several times the comparison
@@ -62,7 +64,7 @@ def _view_terms(vb: ViewBoundaries, settings: RefinementSettings):
     target = _nan_to_num(distance / pixels_per_unit)
     if vb.hidden is None:
         return target, weight, None, None
-    hidden = _across(vb.hidden[..., 0])
+    hidden = _across(vb.hidden[..., 0]) - reach
     floor = np.where(np.isfinite(distance), np.nan, hidden) / pixels_per_unit
     return target, weight, floor, settings.weight_edge * scale_squared
 
@@ -234,7 +236,7 @@ def contour_residuals(skeletons, boundaries: dict, meshes, ring: int) -> dict:
         vb = boundaries[view]
         along = np.einsum("csrj,csj->csr", offsets, getattr(skeletons, f"m_{view}"))
         contour = np.stack((along.max(axis=-1), -along.min(axis=-1)), axis=-1) * vb.pixels_per_unit[..., None]
-        error = (contour - vb.distance) ** 2
+        error = (contour + vb.skeleton_reach - vb.distance) ** 2
         found = np.isfinite(error)
         count = found.sum(axis=(1, 2))
         total = np.where(found, error, 0.0).sum(axis=(1, 2))
