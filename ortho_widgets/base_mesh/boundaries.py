@@ -521,13 +521,17 @@ def skeleton_reach(origins: np.ndarray, directions: np.ndarray, end_on: np.ndarr
     where ``end_on``, 0 elsewhere
     """
     reach = np.zeros(origins.shape[:2] + (2,))
-    for part in end_on.any(axis=1).nonzero()[0]:
-        rows = end_on[part].nonzero()[0]
-        # (k, s): every sample's offset from each end-on sample, along that sample's ray
-        along = (origins[part][None] - origins[part, rows][:, None]) @ directions[part, rows][..., None]
-        along = along[..., 0]
-        reach[part, rows, 0] = np.maximum(along.max(axis=1), 0.0)
-        reach[part, rows, 1] = np.maximum(-along.min(axis=1), 0.0)
+    parts = end_on.any(axis=1).nonzero()[0]
+    if not parts.size:
+        return reach
+    o, d = origins[parts], directions[parts]
+    # (p, s, s): every sample j's offset from sample i along i's ray, (o_j - o_i) . d_i, for the parts with an
+    # end-on sample at once
+    own = o[..., 0] * d[..., 0] + o[..., 1] * d[..., 1]
+    along = d @ o.transpose(0, 2, 1)
+    seen = end_on[parts]
+    reach[parts, :, 0] = np.where(seen, np.maximum(along.max(axis=2) - own, 0.0), 0.0)
+    reach[parts, :, 1] = np.where(seen, np.maximum(own - along.min(axis=2), 0.0), 0.0)
     return reach
 
 
