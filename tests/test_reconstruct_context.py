@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from ortho_widgets import Document, reconstruct
+from ortho_widgets.base_mesh.cross_sections import end_on_samples
 from ortho_widgets.data import sample_document
 
 DATA = Path(__file__).parent / "data"
@@ -97,3 +98,16 @@ def test_copies_on_pixel_edges_are_bounded_alike_in_any_batch():
                 np.testing.assert_allclose(
                     some.parts[name].vertices, full.parts[name].vertices, rtol=0, atol=1e-12, err_msg=name
                 )
+
+
+def test_a_part_seen_nearly_end_on_comes_out_alone_as_together(doc):
+    # across the sample's body, mostly along X: the side view sees it nearly end-on (projected tangent 0.2), so
+    # its rays there run along its short projected skeleton, whose reach the sections leave out
+    data = doc.to_dict()
+    data["parts"].append(
+        {"name": "wand", "alignment": {"front": [[150, 300], [250, 310]], "side": [[300, 300], [318, 310]]}}
+    )
+    oblique = Document.from_dict(data, base_dir=doc.base_dir)
+    full = reconstruct(oblique, samples=24, ring=16)
+    assert end_on_samples(full.geometry["wand"].tangents)[1].all()
+    assert_each_part_alone_equals(oblique, full, samples=24, ring=16)
