@@ -14,7 +14,7 @@ SAMPLE_SAVE_NAME = "ortho-document.json"
 NOTEBOOK_NAME = "ortho-widgets-studio.ipynb"
 
 
-def studio_notebook(document=None, *, save_path=None):
+def studio_notebook(document=None, *, save_path=None, allow_outside: bool = False):
     """The notebook Voila runs: a title and one code cell that shows a :class:`~ortho_widgets.widgets.Studio`.
 
     Parameters
@@ -22,6 +22,7 @@ def studio_notebook(document=None, *, save_path=None):
     document : path of a document file (``.json``, format ortho-widgets v1), or None for the bundled sample
     save_path : the file the studio's Save (S) writes and Load (L) reads; default: ``document`` itself, or
         ``ortho-document.json`` in the current folder for the sample
+    allow_outside : open a document whose image paths leave its folder (``..``, absolute)
 
     Returns an ``nbformat`` notebook (v4). Paths are made absolute, since Voila runs the notebook elsewhere.
     """
@@ -35,7 +36,7 @@ def studio_notebook(document=None, *, save_path=None):
         path = Path(document).expanduser().resolve()
         if not path.is_file():
             raise ValueError(f"document: no such file {str(document)!r}")
-        source = f"model = Model.load({str(path)!r})"
+        source = f"model = Model.load({str(path)!r}{', allow_outside=True' if allow_outside else ''})"
         title = path.name
         save = Path(save_path) if save_path is not None else path
     code = (
@@ -61,15 +62,16 @@ def voila_command(notebook: Path, *, port: int, open_browser: bool) -> list:
     return command
 
 
-def serve_studio(document=None, *, port: int = 8866, open_browser: bool = True) -> int:
-    """Serve the studio on ``document`` (a path, or None for the bundled sample) as a Voila app until stopped.
+def serve_studio(document=None, *, port: int = 8866, open_browser: bool = True, allow_outside: bool = False) -> int:
+    """Serve the studio on ``document`` (a path, or None for the bundled sample) as a Voila app until stopped
+    (``allow_outside`` as :func:`studio_notebook`).
 
     Writes :func:`studio_notebook` to a temporary folder, runs Voila on it (``http://localhost:<port>/``) and
     returns Voila's exit status (0 after Ctrl+C). Needs the ``widgets`` extra (Voila, ipycanvas, pythreejs).
     """
     import nbformat
 
-    notebook = studio_notebook(document)
+    notebook = studio_notebook(document, allow_outside=allow_outside)
     with tempfile.TemporaryDirectory(prefix="ortho-widgets-studio-") as folder:
         path = Path(folder) / NOTEBOOK_NAME
         nbformat.write(notebook, path)

@@ -19,6 +19,7 @@ def _parser() -> argparse.ArgumentParser:
         prog="ortho-widgets",
         description="Turn a front and a side drawing of a character into a 3D model.",
     )
+    parser.add_argument("--version", action="version", version=f"%(prog)s {_version()}")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     rec = commands.add_parser(
@@ -63,7 +64,14 @@ def _parser() -> argparse.ArgumentParser:
     stu.add_argument("document", nargs="?", help="a document to open (default: the bundled sample)")
     stu.add_argument("--port", type=int, default=8866, help="port to serve on (default 8866)")
     stu.add_argument("--no-browser", action="store_true", help="do not open a web browser")
+    stu.add_argument("--allow-outside", action="store_true", help=ALLOW_OUTSIDE_HELP)
     return parser
+
+
+def _version() -> str:
+    from . import __version__
+
+    return __version__
 
 
 def main(argv=None) -> int:
@@ -74,9 +82,7 @@ def main(argv=None) -> int:
             args
         )
     except (OSError, ValueError) as error:
-        sys.stderr.write(f"ortho-widgets {args.command}: {error}\n")
-        if args.command == "reconstruct" and OUTSIDE_ADVICE in str(error):
-            sys.stderr.write(f"{ALLOW_OUTSIDE_HINT}\n")
+        sys.stderr.write(f"ortho-widgets {args.command}: {_in_shell_words(str(error))}\n")
         return 2
 
 
@@ -107,28 +113,33 @@ def _reconstruct(args) -> int:
     output.parent.mkdir(parents=True, exist_ok=True)
     result.mesh.export(output)
     sys.stdout.write(
-        f"wrote {output} ({len(result.parts)} parts, {len(result.mesh.vertices)} vertices, "
+        f"wrote {output} ({_count(len(result.parts), 'part')}, {len(result.mesh.vertices)} vertices, "
         f"{result.timings['total']:.1f} ms)\n"
     )
     return 0
 
 
-def _validate(args) -> int:
-    from .document import Document, DocumentError
+def _count(n: int, noun: str) -> str:
+    """``"1 part"``, ``"3 parts"``."""
+    return f"{n} {noun}" + ("" if n == 1 else "s")
 
-    try:
-        problems = Document.load(args.document, strict=args.strict, allow_outside=args.allow_outside).image_problems()
-    except DocumentError as error:
-        problems = error.problems
+
+def _validate(args) -> int:
+    from .document import Document
+
+    problems = Document.check(args.document, strict=args.strict, allow_outside=args.allow_outside)
     if problems:
         sys.stdout.write(f"{args.document}: not valid\n")
         for problem in problems:
-            sys.stdout.write(f"  {problem}\n")
-        if any(OUTSIDE_ADVICE in problem for problem in problems):
-            sys.stdout.write(f"{ALLOW_OUTSIDE_HINT}\n")
+            sys.stdout.write(f"  {_in_shell_words(problem)}\n")
         return 1
     sys.stdout.write(f"{args.document}: valid\n")
     return 0
+
+
+def _in_shell_words(problem: str) -> str:
+    """A library problem with its advice in the command line's words (its flags, not keyword arguments)."""
+    return problem.replace(OUTSIDE_ADVICE, ALLOW_OUTSIDE_HINT).replace("(strict=True)", "(--strict)")
 
 
 def _edges(args) -> int:
@@ -160,5 +171,16 @@ def _edges(args) -> int:
 
 def _studio(args) -> int:
     from .app import serve_studio
+    from .document import Document
 
-    return serve_studio(args.document, port=args.port, open_browser=not args.no_browser)
+    if args.document is not None:
+        # refused here, before Voila starts, rather than as a traceback in the browser page
+        problems = Document.check(args.document, allow_outside=args.allow_outside)
+        if problems:
+            sys.stderr.write(f"ortho-widgets studio: {args.document} cannot be opened:\n")
+            for problem in problems:
+                sys.stderr.write(f"  {_in_shell_words(problem)}\n")
+            return 1
+    return serve_studio(
+        args.document, port=args.port, open_browser=not args.no_browser, allow_outside=args.allow_outside
+    )

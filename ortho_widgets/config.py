@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class Resolution:
@@ -11,18 +13,30 @@ class Resolution:
 
     Attributes
     ----------
-    samples : cross-sections along the skeleton (>= 2)
-    ring : vertices per cross-section (>= 3)
+    samples : cross-sections along the skeleton (an integer >= 2)
+    ring : vertices per cross-section (an integer >= 3)
+
+    TypeError for what is not an integer (a bool, 2.5, "40"), ValueError for too few.
     """
 
     samples: int = 40
     ring: int = 32
 
     def __post_init__(self) -> None:
-        if int(self.samples) < 2:
-            raise ValueError(f"samples must be at least 2, got {self.samples}")
-        if int(self.ring) < 3:
-            raise ValueError(f"ring must be at least 3, got {self.ring}")
+        for name, least in (("samples", 2), ("ring", 3)):
+            value = getattr(self, name)
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+                raise TypeError(f"{name} must be an integer, got {value!r}")
+            if value < least:
+                raise ValueError(f"{name} must be at least {least}, got {value}")
+            object.__setattr__(self, name, int(value))
+
+
+def flag(value, name: str) -> bool:
+    """A True/False argument as a bool; TypeError naming ``name`` for anything else (``"no"`` would be true)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
 
 
 @dataclass(frozen=True)

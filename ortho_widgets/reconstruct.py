@@ -23,13 +23,12 @@ from .base_mesh.boundaries import (
     fill_missing,
     search_views,
     searched_sources,
-    skeleton_reach,
     view_rays,
 )
 from .base_mesh.cross_sections import area_scale, end_on_samples, pole_directions, quadrant_radii, ring_offsets
 from .base_mesh.skeletons import Skeletons, sample_skeletons
 from .base_mesh.sweep import bound_to_box, signed_volumes, tube_faces, tube_vertices
-from .config import TOLERANCES, Resolution, Tolerances
+from .config import TOLERANCES, Resolution, Tolerances, flag
 from .document import Document, DocumentError
 from .geometry.cameras import VIEW_NAMES, StereoPair
 from .recent import Recent, ids
@@ -210,7 +209,8 @@ def reconstruct(
     """
     if not isinstance(doc, Document):
         raise TypeError(f"reconstruct needs a Document (Document.load(path) reads a file), got {type(doc).__name__}")
-    resolution = Resolution(_count(samples, "samples"), _count(ring, "ring"))
+    resolution = Resolution(samples, ring)
+    refine = flag(refine, "refine")
     names = None if parts is None else _part_names(parts)
     if check:
         problems = doc.validate(allow_outside=True) or doc.image_problems(names)
@@ -273,13 +273,6 @@ def reconstruct(
         timings["refine"], clock = (now - clock) * 1e3, now
     timings["total"] = (time.perf_counter() - start) * 1e3
     return result
-
-
-def _count(value, name: str) -> int:
-    """An integer argument (not a bool, not a float such as 2.5), or TypeError naming it."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
-        raise TypeError(f"{name} must be an integer, got {value!r}")
-    return int(value)
 
 
 def _part_names(parts) -> list:
@@ -387,8 +380,7 @@ def _new_context_rows(geometries, cameras) -> _ContextRows:
     for view in VIEW_NAMES:
         first = np.array([g.first_hits[view] for g in geometries])
         origins, directions, scale = (np.array([r[view][k] for r in rays]) for k in range(3))
-        reach = skeleton_reach(origins, directions, end_on[view])
-        boundaries[view] = ViewBoundaries(origins, directions, scale, first, searched_sources(first), reach)
+        boundaries[view] = ViewBoundaries(origins, directions, scale, first, searched_sources(first), end_on[view])
         settled[view] = (
             np.array([g.distances[view] for g in geometries]),
             np.array([g.sources[view] for g in geometries]),
@@ -413,7 +405,15 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     :class:`EdgeField`, to say when a part's samples stand on a line (a ray from there measures nothing).
     """
     warnings = []
-    world = {view: fill_missing(boundaries[view].section_extents(), skeletons.t) for view in VIEW_NAMES}
+    # the distances in world units; where a view sees a part end-on, its sections' own extents, across the
+    # rays as wide as the other view measures them (no sample is end-on in both views)
+    plain = {view: fill_missing(boundaries[view].world(), skeletons.t) for view in VIEW_NAMES}
+    world = {
+        view: fill_missing(boundaries[view].section_extents(plain[other].mean(axis=-1)), skeletons.t)
+        if boundaries[view].end_on.any()
+        else plain[view]
+        for view, other in zip(VIEW_NAMES, VIEW_NAMES[::-1], strict=True)
+    }
     for view in VIEW_NAMES:
         vb: ViewBoundaries = boundaries[view]
         # hidden samples (OCCLUDED) are the refinement's to report, and those an erosion stroke's cap redraws

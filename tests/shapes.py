@@ -35,6 +35,28 @@ def elliptic_tube(centres, in_plane: float, depth: float, ring: int = 256) -> tr
         np.cos(angle)[None, :, None] * in_plane * normal[:, None, :]
         + np.sin(angle)[None, :, None] * depth * np.array([0.0, 0.0, 1.0])[None, None, :]
     )
+    return _closed_tube(centres, offsets)
+
+
+def round_tube(centres, radius: float, ring: int = 128) -> trimesh.Trimesh:
+    """A tube of circular sections along any (n, 3) polyline (frames carried along it), with flat ends."""
+    centres = np.asarray(centres, dtype=np.float64)
+    tangent = np.gradient(centres, axis=0)
+    tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
+    normals = [np.cross(tangent[0], [0.0, 0.0, 1.0] if abs(tangent[0, 2]) < 0.9 else [1.0, 0.0, 0.0])]
+    for t in tangent[1:]:
+        carried = normals[-1] - t * (normals[-1] @ t)
+        normals.append(carried / np.linalg.norm(carried))
+    normal = np.array(normals) / np.linalg.norm(normals[0])
+    binormal = np.cross(tangent, normal)
+    angle = np.linspace(0, 2 * np.pi, ring, endpoint=False)[None, :, None]
+    offsets = radius * (np.cos(angle) * normal[:, None, :] + np.sin(angle) * binormal[:, None, :])
+    return _closed_tube(centres, offsets)
+
+
+def _closed_tube(centres: np.ndarray, offsets: np.ndarray) -> trimesh.Trimesh:
+    """The closed, outward mesh of (n, ring, 3) section ``offsets`` round (n, 3) ``centres``."""
+    ring = offsets.shape[1]
     vertices = np.concatenate(((centres[:, None] + offsets).reshape(-1, 3), centres[[0, -1]]))
     n = len(centres)
     faces = []

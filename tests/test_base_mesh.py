@@ -3,20 +3,28 @@
 import numpy as np
 import pytest
 import trimesh
-from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, arc, cameras, document_for, elliptic_tube
+from shapes import ORIGIN, PIXELS_PER_UNIT, SIZE, arc, cameras, document_for, elliptic_tube, round_tube
 
 from ortho_widgets import Document, reconstruct
-from ortho_widgets.base_mesh.boundaries import EdgeField, march_to_edges, ray_polyline_hits, skeleton_reach, view_rays
+from ortho_widgets.base_mesh.boundaries import (
+    EdgeField,
+    ViewBoundaries,
+    march_to_edges,
+    ray_polyline_hits,
+    view_rays,
+)
 from ortho_widgets.base_mesh.cross_sections import (
     SAME_AXIS,
     SOLVED_AXIS,
     area_scale,
+    end_on_samples,
     pole_directions,
     quadrant_radii,
     ring_offsets,
 )
 from ortho_widgets.base_mesh.sweep import bound_to_box
 from ortho_widgets.document import DocumentError, Part
+from ortho_widgets.geometry.curves import SkeletonCurves
 from ortho_widgets.geometry.raster import iou, mesh_silhouette
 
 
@@ -164,12 +172,16 @@ def test_horizontal_part_seen_end_on_in_the_side_view():
     assert_matches_truth(result, truth, masks, min_iou=0.97)
 
 
-@pytest.mark.parametrize("degrees", [6.0, 10.0, 14.0])
-def test_a_part_turned_off_the_side_views_axis_is_not_measured_deeper_by_its_own_length(degrees):
-    # a tube along X turned about Y: the side view sees it nearly end-on (projected tangent < 0.25), its rays
-    # run along the short projected skeleton and meet the outline of the whole tube; it measured b 0.28-0.36
-    # for 0.22 (volume 1.26-1.62 times the truth) before the skeleton's own reach was taken off
-    centre, half = np.array([0.0, 1.0, 0.0]), np.array([0.55, 0.0, 0.0])
+@pytest.mark.parametrize("elevation", [0.0, 8.0])
+@pytest.mark.parametrize("degrees", [6.0, 10.0, 12.0])
+def test_a_part_turned_off_the_side_views_axis_is_not_measured_deeper_by_its_own_length(degrees, elevation):
+    # a tube along X turned about Y (and raised): the side view sees it nearly end-on (projected tangent < 0.25),
+    # its rays run along the short projected skeleton and meet the outline of the whole tube; flat, it measured
+    # b 0.28-0.36 for 0.22 (volume 1.26-1.62 times the truth) before the sections' own extents were taken out
+    # of the envelope, raised 8 degrees 1.05-1.13, and 0.84-0.91 with sections taken as round across the rays
+    centre = np.array([0.0, 1.0, 0.0])
+    up = np.radians(elevation)
+    half = 0.55 * np.array([np.cos(up), np.sin(up), 0.0])
     x = np.linspace(-1.0, 1.0, 100)[:, None]
     truth = elliptic_tube(centre + x * half, 0.12, 0.22)
     turn = trimesh.transformations.rotation_matrix(np.radians(degrees), [0, 1, 0], point=centre)
@@ -177,22 +189,48 @@ def test_a_part_turned_off_the_side_views_axis_is_not_measured_deeper_by_its_own
     doc, masks = document_for(truth, trimesh.transform_points(np.array([centre - half, centre, centre + half]), turn))
     for refine in (False, True):
         result = reconstruct(doc, refine=refine)
-        np.testing.assert_allclose(result.geometry["part"].radii[5:-5, 2:], 0.22, rtol=0.03)
+        # within 2 px of the truth at every section
+        np.testing.assert_allclose(result.geometry["part"].radii[5:-5, 2:], 0.22, rtol=0, atol=2 / PIXELS_PER_UNIT)
         assert result.parts["part"].volume == pytest.approx(truth.volume, rel=0.02)
     assert_matches_truth(result, truth, masks, min_iou=0.97)
 
 
-def test_the_skeleton_reach_is_its_own_extent_along_the_rays_of_the_end_on_samples():
-    # one part: five samples along +x in pixels, the middle three seen end-on with rays along +x; one part none
-    origins = np.zeros((2, 5, 2))
-    origins[:, :, 0] = [10.0, 12.0, 15.0, 19.0, 20.0]
-    directions = np.tile([1.0, 0.0], (2, 5, 1))
-    directions[0, 3] = [0.0, 1.0]  # a ray across the skeleton sees none of it
-    end_on = np.array([[False, True, True, True, False], [False] * 5])
-    reach = skeleton_reach(origins, directions, end_on)
-    np.testing.assert_allclose(reach[0, :, 0], [0.0, 8.0, 5.0, 0.0, 0.0])
-    np.testing.assert_allclose(reach[0, :, 1], [0.0, 2.0, 5.0, 0.0, 0.0])
-    np.testing.assert_array_equal(reach[1], 0.0)
+def test_a_part_seen_end_on_over_half_its_length_keeps_the_sections_there():
+    # along X (end-on in the side view), then bending down and forward: every sample's offset along an end-on
+    # ray used to count, however far off the ray's line, and the end-on sections fell to the floor (0.86 of
+    # the volume)
+    keys = np.array([[-0.6, 1.3, 0.0], [-0.1, 1.3, 0.0], [0.1, 0.7, 0.45]])
+    centres, _ = SkeletonCurves([keys]).evaluate(np.linspace(0.0, 1.0, 400))
+    truth = round_tube(centres[0], 0.1)
+    doc, masks = document_for(truth, keys)
+    for refine in (False, True):
+        result = reconstruct(doc, refine=refine)
+        assert end_on_samples(result.geometry["part"].tangents)[1].sum() >= 8
+        assert result.parts["part"].volume == pytest.approx(truth.volume, rel=0.03)
+        np.testing.assert_allclose(result.geometry["part"].radii[2:12], 0.1, rtol=0, atol=2 / PIXELS_PER_UNIT)
+
+
+def test_an_end_on_sections_extent_leaves_out_the_skeleton_along_its_ray_but_not_off_it():
+    # one part's five samples in pixels: three on the ray's line (+x), one 2 px off it, one 60 px off it (a bend
+    # away); the middle sample is seen end-on, its rays along +x and -x, its section 10 px wide across them
+    origins = np.array([[[10.0, 0.0], [12.0, 0.0], [15.0, 0.0], [19.0, 2.0], [24.0, 60.0]]])
+    directions = np.tile([1.0, 0.0], (1, 5, 1))
+    end_on = np.array([[False, False, True, False, False]])
+    boundaries = ViewBoundaries(origins, directions, np.ones((1, 5)), np.zeros((1, 5, 2)), np.zeros((1, 5, 2)), end_on)
+    distance = np.full((1, 5, 2), 30.0)
+    distance[0, 2] = [25.0, 20.0]  # +x: to the far side of the ellipse round x = 19; -x: beyond the one round x = 10
+    across = np.full((1, 5), 10.0)
+    extents = boundaries.section_extents_px(distance, across)
+    # +x: the ellipse (r along, 10 across) round (19, 2) reaches x = 15 + 25 when r sqrt(1 - (2 / 10)^2) = 21; the
+    # sample 60 px off the line, more than 10, does not count
+    np.testing.assert_allclose(extents[0, 2], [21.0 / np.sqrt(0.96), 15.0])
+    # the samples not seen end-on keep their distances
+    np.testing.assert_array_equal(np.delete(extents[0], 2, axis=0), 30.0)
+    # with no width across (NaN) the sections are taken as wide across as along: 25 px
+    unknown = boundaries.section_extents_px(distance, np.full((1, 5), np.nan))
+    np.testing.assert_allclose(unknown[0, 2, 0], 21.0 / np.sqrt(1.0 - 4.0 / 625.0))
+    distance[0, 2, 0] = np.nan  # NaN stays NaN
+    assert np.isnan(boundaries.section_extents_px(distance, across)[0, 2, 0])
 
 
 def test_every_part_is_closed_and_outward():

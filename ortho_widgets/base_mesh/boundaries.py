@@ -369,8 +369,8 @@ class ViewBoundaries:
     pixels_per_unit : (c, s) float, pixels per world unit along those directions
     distance : (c, s, 2) float, pixels from the skeleton to the boundary along +m and -m (NaN: none)
     source : (c, s, 2) int8, :class:`Source` codes
-    skeleton_reach : (c, s, 2) float, pixels the part's own projected skeleton reaches beyond each sample
-        along +m and -m where the view sees the part end-on (:func:`skeleton_reach`), 0 elsewhere
+    end_on : (c, s) bool, the samples this view sees end-on (their rays run along the projected skeleton,
+        :meth:`section_extents_px`)
     hidden : (c, s, 2, 2) float or None, for samples hidden behind nearer parts (``Source.OCCLUDED``):
         pixels along the ray to the first and the last occluder line it met (NaN elsewhere, and where
         the skeleton sample itself is covered); set by the refinement
@@ -385,7 +385,7 @@ class ViewBoundaries:
     pixels_per_unit: np.ndarray
     distance: np.ndarray
     source: np.ndarray
-    skeleton_reach: np.ndarray
+    end_on: np.ndarray
     hidden: np.ndarray | None = None
     first: np.ndarray | None = None
     contacts: list | None = None
@@ -396,10 +396,54 @@ class ViewBoundaries:
         distance = self.distance if distance is None else distance
         return self.origins[:, :, None, :] + _SIDES * distance[..., None] * self.directions[:, :, None, :]
 
-    def section_extents(self) -> np.ndarray:
-        """(c, s, 2) float, world units: how far each sample's own section reaches along +m and -m, the
-        boundary distances less :attr:`skeleton_reach` (not below 0)."""
-        return np.maximum(self.distance - self.skeleton_reach, 0.0) / self.pixels_per_unit[..., None]
+    def world(self) -> np.ndarray:
+        """(c, s, 2) float, the distances in world units."""
+        return self.distance / self.pixels_per_unit[..., None]
+
+    def section_extents(self, across: np.ndarray) -> np.ndarray:
+        """(c, s, 2) float, world units: how far each sample's own section reaches along +m and -m
+        (:meth:`section_extents_px` of the boundary distances; ``across`` as there)."""
+        return self.section_extents_px(self.distance, across) / self.pixels_per_unit[..., None]
+
+    def section_extents_px(self, distance: np.ndarray, across: np.ndarray) -> np.ndarray:
+        """(c, s, 2) float pixels: how far each sample's own section reaches along +m and -m, for boundary
+        ``distance`` (c, s, 2) pixels along the same rays (NaN stays NaN).
+
+        Where the view sees a part end-on, its ray runs along the short projected skeleton and meets the
+        outline of the whole part, the envelope of its sections. Taken as equal ellipses round the projected
+        samples, r along the ray and q across it, a sample j at ``along`` the ray and ``off`` it (pixels)
+        reaches the ray out to ``along + r sqrt(1 - (off / q)^2)`` when ``off < q``; the outline met at
+        ``distance`` D is the farthest of these, so r is the least ``(D - along) / sqrt(1 - (off / q)^2)``
+        over those samples not past D (D itself for the sample's own ellipse). A sample off the ray's line
+        by more than q (a part that bends away) does not count. Elsewhere the extent is the distance.
+
+        ``across`` : (c, s) float, world units: each section's extent across the ray, the other view's
+        measurement (a view that sees a part end-on does not see the part's length, and the other view
+        sees the section's other axis); where it is not finite, D is taken.
+        """
+        parts = self.end_on.any(axis=1).nonzero()[0]
+        if not parts.size:
+            return distance
+        o, d = self.origins[parts], self.directions[parts]  # (p, s, 2)
+        own = o[..., 0] * d[..., 0] + o[..., 1] * d[..., 1]  # (p, s): o_i . d_i
+        along = d @ o.transpose(0, 2, 1) - own[..., None]  # (p, s_i, s_j): (o_j - o_i) . d_i
+        squared = (o * o).sum(axis=-1)
+        apart = squared[:, :, None] + squared[:, None, :] - 2.0 * (o @ o.transpose(0, 2, 1))  # |o_j - o_i|^2
+        off = np.maximum(apart - along * along, 0.0)  # squared
+        extents = distance.copy()
+        q = across[parts] * self.pixels_per_unit[parts]  # (p, s) pixels
+        for side, sign in enumerate(SIDE_SIGNS):
+            reach = distance[parts, :, side]  # (p, s)
+            width = np.where(np.isfinite(q), q, reach)[..., None]
+            ahead = sign * along
+            with np.errstate(invalid="ignore", divide="ignore"):
+                lean = 1.0 - off / (width * width)  # (p, s_i, s_j): (1 - (off / q)^2), > 0 where j reaches the ray
+                counted = (ahead <= reach[..., None]) & (lean > 0.0)
+                radius = np.where(counted, (reach[..., None] - ahead) / np.sqrt(lean), np.inf).min(axis=2)
+            # (the sample's own term is D: the least is never above it; NaN distances stay NaN)
+            radius = np.where(np.isnan(reach), np.nan, np.minimum(radius, reach))
+            extents[parts, :, side] = np.where(self.end_on[parts], radius, reach)
+        return extents
 
     def take(self, index) -> ViewBoundaries:
         """The rows of the parts at positions ``index`` (a sequence of ints), in that order."""
@@ -417,7 +461,7 @@ class ViewBoundaries:
 
 
 #: the ViewBoundaries fields with one row per part, in constructor order
-_ROWS = ("origins", "directions", "pixels_per_unit", "distance", "source", "skeleton_reach")
+_ROWS = ("origins", "directions", "pixels_per_unit", "distance", "source", "end_on")
 
 
 #: ray origins (pixels) and directions are rounded to this many decimals (see :func:`view_rays`)
@@ -495,44 +539,8 @@ def search_views(fields: dict, cameras, positions, measured: dict, end_on: dict,
         origins, directions, scale = rays[name]
         d = distance[offset : offset + 2 * c * s].reshape(c, s, 2)
         offset += 2 * c * s
-        reach = skeleton_reach(origins, directions, end_on[name])
-        result[name] = ViewBoundaries(origins, directions, scale, d, searched_sources(d), reach)
+        result[name] = ViewBoundaries(origins, directions, scale, d, searched_sources(d), end_on[name])
     return result
-
-
-def skeleton_reach(origins: np.ndarray, directions: np.ndarray, end_on: np.ndarray) -> np.ndarray:
-    """How far each part's own projected skeleton reaches beyond its samples along their rays, where a view
-    sees the part end-on.
-
-    There the ray runs along the short projected skeleton, and the outline it meets is that of the whole
-    part, the envelope of its sections: past the sample by the skeleton's own extent along the ray, then
-    by the section's. A tube of equal sections turned 14 degrees from the side view's axis measured its
-    sections 1.6 times too deep without this (``docs/method.md``).
-
-    Parameters
-    ----------
-    origins : (c, s, 2) float, pixels of the skeleton samples
-    directions : (c, s, 2) float, unit pixel directions of +m
-    end_on : (c, s) bool
-
-    Returns
-    -------
-    (c, s, 2) float: pixels, max(0, max over the part's samples j of (origin_j - origin_i) . (+/-direction_i))
-    where ``end_on``, 0 elsewhere
-    """
-    reach = np.zeros(origins.shape[:2] + (2,))
-    parts = end_on.any(axis=1).nonzero()[0]
-    if not parts.size:
-        return reach
-    o, d = origins[parts], directions[parts]
-    # (p, s, s): every sample j's offset from sample i along i's ray, (o_j - o_i) . d_i, for the parts with an
-    # end-on sample at once
-    own = o[..., 0] * d[..., 0] + o[..., 1] * d[..., 1]
-    along = d @ o.transpose(0, 2, 1)
-    seen = end_on[parts]
-    reach[parts, :, 0] = np.where(seen, np.maximum(along.max(axis=2) - own, 0.0), 0.0)
-    reach[parts, :, 1] = np.where(seen, np.maximum(own - along.min(axis=2), 0.0), 0.0)
-    return reach
 
 
 def searched_sources(distance: np.ndarray) -> np.ndarray:

@@ -18,9 +18,9 @@ from ..geometry.vectors import cross, dot, stack_last, unit
 #: below this |T x view axis| a view sees the skeleton end-on and measures T x (the other axis)
 END_ON = 0.25
 #: below this |sin| between the two measured directions both views see the same axis: circular section
-SAME_AXIS = 0.3
+SAME_AXIS = 0.2
 #: from SAME_AXIS up to this |sin| the solved semi-axis b blends into the circle's (:func:`quadrant_radii`)
-SOLVED_AXIS = 0.5
+SOLVED_AXIS = 0.3
 
 
 def pole_directions(tangents: np.ndarray):

@@ -77,19 +77,49 @@ class Document:
         Raises :class:`DocumentError` listing every problem; ``OSError`` when the file cannot be read.
         """
         path = Path(path)
-        try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-        except UnicodeDecodeError as error:
-            raise DocumentError(f"document: {path} is not UTF-8 text (byte {error.start}); save it as UTF-8") from None
-        except json.JSONDecodeError as error:
-            raise DocumentError(f"document: {path} is not valid JSON: {error}") from None
         return cls.from_dict(
-            data,
+            _read_json(path),
             base_dir=path.parent.absolute(),
             allow_outside=allow_outside,
             strict=strict,
             check_images=check_images,
         )
+
+    @classmethod
+    def check(cls, path, *, allow_outside: bool = False, strict: bool = False) -> list[str]:
+        """Every problem of a document file, each ``"field.path: problem"``; empty when it loads and every
+        point lies inside its image (what ``ortho-widgets validate`` prints).
+
+        The format's problems (as :meth:`load`) and the images' (as :meth:`image_problems`: each image
+        decodes, every point inside it) together: the points of every part the format accepts are checked
+        against every image that decodes, even when some other field is wrong. Options as :meth:`load`;
+        ``OSError`` when the file cannot be read.
+        """
+        path = Path(path)
+        try:
+            data = _read_json(path)
+        except DocumentError as error:
+            return error.problems
+        problems: list[str] = []
+        doc = _parse_document(data, path.parent.absolute(), problems)
+        if doc is None:
+            return problems
+        reported = tuple(p.split(": ", 1)[0] for p in problems)
+        problems += [
+            p
+            for p in doc.validate(allow_outside=allow_outside, strict=strict, check_images=True)
+            if not _under(p.split(": ", 1)[0], reported)
+        ]
+        # the parts whose points parsed and passed (a wrong name does not stop its points being checked)
+        wrong = tuple(p.split(": ", 1)[0] for p in problems if not p.split(": ", 1)[0].endswith(".name"))
+        parts = doc.parts if isinstance(doc.parts, list) else []
+        sound = [
+            i
+            for i, part in enumerate(parts)
+            if isinstance(part, Part) and not any(_under(path, (f"parts[{i}]",)) for path in wrong)
+        ]
+        problems += doc._image_problems(sound)
+        return list(dict.fromkeys(problems))
 
     @classmethod
     def from_dict(
@@ -244,20 +274,23 @@ class Document:
         of the parts ``names`` (default: all) must lie inside its view's image ([0, W] x [0, H]). Decodes the
         images (cached). Call it on a valid document; each problem is ``"field.path: problem"``.
         """
+        wanted = None if names is None else set(names)
+        return self._image_problems([i for i, part in enumerate(self.parts) if wanted is None or part.name in wanted])
+
+    def _image_problems(self, indices) -> list[str]:
+        """:meth:`image_problems` for the parts at positions ``indices``."""
         problems, sizes = [], {}
         for name in VIEWS:
             try:
                 sizes[name] = self.views[name].shape
             except DocumentError as error:
                 problems += error.problems
-        wanted = None if names is None else set(names)
-        for i, part in enumerate(self.parts):
-            if wanted is None or part.name in wanted:
-                problems += [
-                    found
-                    for path, view, points in part.points_by_field(f"parts[{i}]")
-                    if view in sizes and (found := outside_problem(points, sizes[view], view, path))
-                ]
+        for i in indices:
+            problems += [
+                found
+                for path, view, points in self.parts[i].points_by_field(f"parts[{i}]")
+                if view in sizes and (found := outside_problem(points, sizes[view], view, path))
+            ]
         return problems
 
     def _parts_problems(self, *, strict: bool, cameras_ok: bool) -> list[str]:
@@ -317,9 +350,15 @@ class Document:
 
         Relative image paths are rebased onto the new folder; an image that would then leave the folder, or
         that exists only in memory, is embedded as a ``data:image/png;base64,`` URI. The document in memory
-        does not change. Raises :class:`DocumentError` if the document is invalid (nothing is written).
+        does not change. Raises :class:`DocumentError` if the document is invalid (nothing is written), and
+        ``ValueError`` for a path that names a mesh or an image file (``character.glb``): the document is JSON.
         """
         path = Path(path)
+        if path.suffix.lower() in NOT_DOCUMENT_SUFFIXES:
+            raise ValueError(
+                f"save writes the document as JSON; {path.name!r} names a mesh or image file: save to a .json "
+                "file, and export the mesh with reconstruct(doc).mesh.export(path) (the studio's Export)"
+            )
         problems = self.validate(allow_outside=True)
         if problems:
             raise DocumentError(problems)
@@ -341,7 +380,26 @@ class Document:
         return f"Document(views={list(self.views)}, parts=[{shown}], base_dir={self.base_dir!r})"
 
 
+#: file name endings :meth:`Document.save` refuses: meshes and images, not documents
+NOT_DOCUMENT_SUFFIXES = (".glb", ".gltf", ".obj", ".stl", ".ply", ".off", ".png", ".jpg", ".jpeg")
+
+
 # -- parsing ------------------------------------------------------------------------------------------
+def _read_json(path: Path):
+    """The parsed JSON of a document file; :class:`DocumentError` when it is not UTF-8 JSON, ``OSError``
+    when it cannot be read."""
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileNotFoundError(f"document: no such file {str(path)!r}") from None
+    except IsADirectoryError:
+        raise IsADirectoryError(f"document: {str(path)!r} is a folder, not a document file") from None
+    except UnicodeDecodeError as error:
+        raise DocumentError(f"document: {path} is not UTF-8 text (byte {error.start}); save it as UTF-8") from None
+    except json.JSONDecodeError as error:
+        raise DocumentError(f"document: {path} is not valid JSON: {error}") from None
+
+
 def _parse_document(data, base_dir, problems: list[str]) -> Document | None:
     """The structure of a JSON object -> a Document; structural problems go to ``problems``.
 

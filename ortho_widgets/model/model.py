@@ -22,7 +22,7 @@ import numpy as np
 import trimesh
 from traitlets import Bool, Dict, Enum, Float, HasTraits, Instance, Int, List, TraitError, Unicode, validate
 
-from ..config import Resolution
+from ..config import Resolution, flag
 from ..document import Document, DocumentError, Part, ViewSpec
 from ..document._fields import as_points, outside_problem, per_view
 from ..geometry.cameras import VIEW_NAMES
@@ -155,10 +155,11 @@ class Model(HasTraits):
         problems = doc.validate(allow_outside=True)
         if problems:
             raise DocumentError(problems)
+        resolution = Resolution(samples, ring)  # checks them
+        refine = flag(refine, "refine")
         super().__init__()
-        Resolution(int(samples), int(ring))  # checks them
-        self._options = {"samples": int(samples), "ring": int(ring), "refine": bool(refine)}
-        self._follow = bool(refine) and bool(follow_overlaps)
+        self._options = {"samples": resolution.samples, "ring": resolution.ring, "refine": refine}
+        self._follow = refine and flag(follow_overlaps, "follow_overlaps")
         self._history = History()
         self._ids: dict[int, tuple[weakref.ref, str]] = {}
         self._numbers = itertools.count()
@@ -372,7 +373,9 @@ class Model(HasTraits):
         ``new_name`` or :func:`~ortho_widgets.model.edits.mirror_name` (``arm_r`` -> ``arm_l``, else
         ``name_mirror``). Returns the new name and selects it, or None when rejected.
         """
-        chosen = new_name if new_name is not None else edits.mirror_name(name, self.document.part_names)
+        # an unknown name (3, a typo) is rejected by the lookup, before a mirror name is made of it
+        known = name in self.document.part_names
+        chosen = new_name if new_name is not None or not known else edits.mirror_name(name, self.document.part_names)
 
         def build(doc):
             part = doc.part(name)

@@ -43,8 +43,9 @@ _FLAT = 1e-6
 _COUPLED = 0.02
 
 
-def _view_terms(vb: ViewBoundaries, settings: RefinementSettings):
-    """One view's terms of the objective, laid out (c, 2, s) (see :func:`_across`).
+def _view_terms(vb: ViewBoundaries, across: np.ndarray, settings: RefinementSettings):
+    """One view's terms of the objective, laid out (c, 2, s) (see :func:`_across`); ``across`` (c, s) world
+    units, the sections' extent across this view's rays (:meth:`ViewBoundaries.section_extents_px`).
 
     Returns ``(target, weight, floor, floor_weight)``: the boundary samples in world units (0 where none),
     their least-squares weights (pixel units: times pixels_per_unit^2), and for samples hidden behind nearer
@@ -53,9 +54,8 @@ def _view_terms(vb: ViewBoundaries, settings: RefinementSettings):
     part's own paper without a line: the hidden boundary lies at least that far (:attr:`ViewBoundaries.hidden`;
     the floor is NaN where no bound applies: a boundary was found, or the skeleton itself is covered).
     """
-    # the section's own share of each boundary distance (past the part's own skeleton where it is seen end-on)
-    reach = _across(vb.skeleton_reach)
-    distance = np.maximum(_across(vb.distance) - reach, 0.0)
+    # the section's own extent in each boundary distance (less than it where the part is seen end-on)
+    distance = _across(vb.section_extents_px(vb.distance, across))
     pixels_per_unit = vb.pixels_per_unit[:, None, :]
     scale_squared = pixels_per_unit**2
     # a plain int: an IntEnum member in a numpy expression costs several times the comparison
@@ -64,7 +64,7 @@ def _view_terms(vb: ViewBoundaries, settings: RefinementSettings):
     target = _nan_to_num(distance / pixels_per_unit)
     if vb.hidden is None:
         return target, weight, None, None
-    hidden = _across(vb.hidden[..., 0]) - reach
+    hidden = _across(vb.section_extents_px(vb.hidden[..., 0], across))
     floor = np.where(np.isfinite(distance), np.nan, hidden) / pixels_per_unit
     return target, weight, floor, settings.weight_edge * scale_squared
 
@@ -126,8 +126,11 @@ def fit_radii(
     leans = np.concatenate((cos, sin), axis=1)[:, :, None]  # (c, 2, 1, s): a's factor cos, b's sin
     leans_up, leans_sq = leans >= 0, leans**2
     target, weight, floors, floor_weight = {}, {}, {}, {}
+    # across each view's rays a section is as wide as the other view measures it: the side view's a, the
+    # front view's b (where a view sees the part end-on, the other view's axis is the section's other one)
+    across = {"front": radii[..., 2:].mean(axis=-1), "side": radii[..., :2].mean(axis=-1)}
     for view in VIEW_NAMES:
-        target[view], weight[view], bound, bound_weight = _view_terms(boundaries[view], settings)
+        target[view], weight[view], bound, bound_weight = _view_terms(boundaries[view], across[view], settings)
         if bound is not None:  # without hidden samples nothing is bounded
             floors[view], floor_weight[view] = bound, bound_weight
     prior_w = settings.prior_weight * scale**2
@@ -231,12 +234,15 @@ def contour_residuals(skeletons, boundaries: dict, meshes, ring: int) -> dict:
         return {}
     offsets = np.stack([np.asarray(m.vertices[: s * ring]).reshape(s, ring, 3) for m in meshes])
     offsets = offsets - skeletons.positions[:, :, None, :]
-    rms = {}
+    rms, contour = {}, {}
     for view in VIEW_NAMES:
-        vb = boundaries[view]
         along = np.einsum("csrj,csj->csr", offsets, getattr(skeletons, f"m_{view}"))
-        contour = np.stack((along.max(axis=-1), -along.min(axis=-1)), axis=-1) * vb.pixels_per_unit[..., None]
-        error = (contour + vb.skeleton_reach - vb.distance) ** 2
+        contour[view] = np.stack((along.max(axis=-1), -along.min(axis=-1)), axis=-1)  # world units
+    for view, other in zip(VIEW_NAMES, VIEW_NAMES[::-1], strict=True):
+        vb = boundaries[view]
+        # an end-on view's boundary is the envelope's: compared with the section's own extent in it
+        extent = vb.section_extents_px(vb.distance, contour[other].mean(axis=-1))
+        error = (contour[view] * vb.pixels_per_unit[..., None] - extent) ** 2
         found = np.isfinite(error)
         count = found.sum(axis=(1, 2))
         total = np.where(found, error, 0.0).sum(axis=(1, 2))

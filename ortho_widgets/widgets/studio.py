@@ -39,16 +39,28 @@ class Studio(VBox):
 
     Parameters
     ----------
-    model : :class:`ortho_widgets.model.Model` (``Model.sample()`` when None)
-    path : the document file that Save (S) writes and Load (L) reads
+    model : a :class:`ortho_widgets.model.Model`, a :class:`~ortho_widgets.document.Document`, or the path of
+        a document file (``Model.sample()`` when None)
+    path : the document file that Save (S) writes and Load (L) reads; default: the file ``model`` was given
+        as, else ``ortho-document.json``
     theme : colours and sizes
     """
 
-    def __init__(self, model=None, *, path="ortho-document.json", theme: Theme = THEME, **kwargs) -> None:
-        if model is None:
-            from ..model import Model
+    def __init__(self, model=None, *, path=None, theme: Theme = THEME, **kwargs) -> None:
+        from ..model import Model
 
+        if path is None:
+            path = model if isinstance(model, (str, Path)) else "ortho-document.json"
+        if model is None:
             model = Model.sample()
+        elif isinstance(model, (str, Path)):
+            model = Model.load(model)
+        elif isinstance(model, Document):
+            model = Model(model)
+        elif not isinstance(model, Model):
+            raise TypeError(
+                f"Studio needs a Model, a Document or the path of a document file, got {type(model).__name__}"
+            )
         self.model = model
         self.state = UIState()
         # the preview observes the model first: a settled change reaches the 3D view before the canvases redraw
@@ -113,7 +125,7 @@ class Studio(VBox):
         path = Path(self.path.value)
         try:
             self.model.save(path)
-        except (DocumentError, OSError) as problem:
+        except (ValueError, OSError) as problem:  # (a DocumentError, or a mesh file's name)
             self.state.message = f"save: {problem}"
             return False
         self.state.message = f"saved {path}"
@@ -325,5 +337,6 @@ class Studio(VBox):
 
 
 def studio(model=None, **kwargs) -> Studio:
-    """A :class:`Studio` over ``model``, or over the bundled sample character when None."""
+    """A :class:`Studio` over ``model`` (a Model, a Document or a document file's path), or over the bundled
+    sample character when None."""
     return Studio(model, **kwargs)
