@@ -3,6 +3,7 @@ tests/browser/test_voila.py opens the served app in Chromium)."""
 
 from __future__ import annotations
 
+import json
 import sys
 
 import nbformat
@@ -50,3 +51,25 @@ def test_the_voila_command_uses_this_python_and_the_browser_flag(tmp_path):
     assert command[:3] == [sys.executable, "-m", "voila"]
     assert "--port=8899" in command and "--no-browser" in command
     assert "--no-browser" not in voila_command(tmp_path / "studio.ipynb", port=8899, open_browser=True)
+
+
+def test_an_invalid_document_is_refused_before_voila_starts(tmp_path, capsys, monkeypatch):
+    # it used to start Voila, and the problem showed as a traceback in the browser page
+    import ortho_widgets.cli as cli
+
+    monkeypatch.setattr("ortho_widgets.app.serve_studio", lambda *a, **k: pytest.fail("Voila was started"))
+    broken = tmp_path / "broken.json"
+    broken.write_text("{bad")
+    twice = json.loads(sample_path().read_text())
+    twice["parts"][1]["name"] = twice["parts"][0]["name"]
+    repeated = tmp_path / "repeated.json"
+    repeated.write_text(json.dumps(twice))
+    for path, problem in ((broken, "is not valid JSON"), (repeated, '"head" is used twice')):
+        assert cli.main(["studio", str(path), "--no-browser"]) == 1
+        err = capsys.readouterr().err
+        assert f"{path.name} cannot be opened" in err and problem in err, err
+
+
+def test_the_studio_notebook_can_allow_images_outside_the_documents_folder():
+    assert "allow_outside=True" in studio_notebook(sample_path(), allow_outside=True).cells[1].source
+    assert "allow_outside" not in studio_notebook(sample_path()).cells[1].source

@@ -292,6 +292,10 @@ def test_reconstruct_arguments_are_checked():
         reconstruct(doc, samples=2.5)
     with pytest.raises(ValueError, match="ring must be at least 3, got 0"):
         reconstruct(doc, ring=0)
+    with pytest.raises(TypeError, match="samples must be an integer, got '40'"):
+        reconstruct(doc, samples="40")
+    with pytest.raises(TypeError, match="refine must be True or False, got 'no'"):
+        reconstruct(doc, refine="no")  # a non-empty string was taken as True
     with pytest.raises(ValueError, match="parts: 'ghost' named more than once"):
         reconstruct(doc, parts=["ghost", "ghost"])
     assert list(reconstruct(doc, parts="ghost").parts) == ["ghost"]

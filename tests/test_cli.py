@@ -204,3 +204,56 @@ def test_help_on_every_command(command):
     run = subprocess.run([sys.executable, "-m", "ortho_widgets", *command, "--help"], capture_output=True, text=True)
     assert run.returncode == 0
     assert "usage: ortho-widgets" in run.stdout
+
+
+def test_validate_checks_the_points_even_when_other_fields_are_wrong(tmp_path, capsys):
+    # a point outside its image used to be reported only once every other problem was mended, and one
+    # missing image stopped the other view's points being checked
+    data = _sample_copy(tmp_path)
+    data["parts"][0]["alignment"]["front"][0][0] = 900.0
+    data["parts"][1]["name"] = data["parts"][0]["name"]
+    data["parts"][2]["marks"] = [{"view": "front", "kind": "bogus", "points": [[1, 1], [2, 2]]}]
+    data["views"]["side"]["image"] = "missing.png"
+    assert main(["validate", _write_json(tmp_path / "doc.json", data)]) == 1
+    lines = capsys.readouterr().out.splitlines()[1:]
+    assert len(lines) == 4, lines
+    for expected in (
+        "views.side.image: file not found",
+        'parts[2].marks[0].kind: expected "edge" or "background"',
+        'parts[1].name: "head" is used twice',
+        "parts[0].alignment.front: point 0 (900, 154) lies outside the front image",
+    ):
+        assert any(expected in line for line in lines), (expected, lines)
+
+
+def test_validate_gives_advice_in_the_command_lines_words(tmp_path, capsys):
+    data = _sample_copy(tmp_path)
+    data["colour"] = "blue"
+    assert main(["validate", _write_json(tmp_path / "doc.json", data), "--strict"]) == 1
+    out = capsys.readouterr().out
+    assert "colour: unknown key (--strict)" in out and "strict=True" not in out
+
+
+def test_validate_of_what_is_not_a_document(tmp_path, capsys):
+    broken = tmp_path / "broken.json"
+    broken.write_text("{bad")
+    assert main(["validate", str(broken)]) == 1
+    assert "is not valid JSON" in capsys.readouterr().out
+    assert main(["validate", str(tmp_path / "missing.json")]) == 2
+    assert "no such file" in capsys.readouterr().err
+
+
+def test_reconstruct_counts_one_part_in_the_singular(tmp_path, capsys):
+    data = _sample_copy(tmp_path)
+    data["parts"] = data["parts"][:1]
+    assert main(["reconstruct", _write_json(tmp_path / "one.json", data), "-o", str(tmp_path / "one.glb")]) == 0
+    assert "(1 part, " in capsys.readouterr().out
+
+
+def test_version(capsys):
+    from ortho_widgets import __version__
+
+    with pytest.raises(SystemExit) as stop:
+        main(["--version"])
+    assert stop.value.code == 0
+    assert capsys.readouterr().out == f"ortho-widgets {__version__}\n"

@@ -17,6 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import ortho_widgets.document.document as document_module
+from ortho_widgets.data import sample_path
 from ortho_widgets.document import (
     Document,
     DocumentError,
@@ -687,6 +688,14 @@ def test_save_embeds_non_png_images_as_png_and_outside_paths(tmp_path):
     saved = Document.load(tmp_path / "sub" / "doc.json")  # no path leaves the folder any more
     assert all(v.image.startswith("data:image/png;base64,") for v in saved.views.values())
     assert np.array_equal(saved.views["front"].pixels, rgb)
+
+
+@pytest.mark.parametrize("name", ["character.glb", "character.OBJ", "front.png"])
+def test_save_refuses_a_mesh_or_image_file_name(tmp_path, name):
+    # model.save("out.glb") beside model.mesh.export("out.glb") wrote JSON into a .glb file
+    with pytest.raises(ValueError, match="save to a .json file, and export the mesh"):
+        Document.load(sample_path()).save(tmp_path / name)
+    assert not (tmp_path / name).exists()
 
 
 def test_save_is_atomic_when_replace_fails(tmp_path, monkeypatch):

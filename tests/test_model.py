@@ -107,6 +107,20 @@ def test_model_refuses_an_invalid_document(doc):
         Model({"parts": []})
 
 
+@pytest.mark.parametrize(
+    "option, message",
+    [
+        ({"samples": "x"}, "samples must be an integer, got 'x'"),  # was int()'s "invalid literal"
+        ({"ring": 7.5}, "ring must be an integer, got 7.5"),  # was taken as 7
+        ({"refine": "no"}, "refine must be True or False, got 'no'"),  # was taken as True
+        ({"follow_overlaps": None}, "follow_overlaps must be True or False, got None"),
+    ],
+)
+def test_model_options_are_checked_and_named(option, message):
+    with pytest.raises(TypeError, match=message):
+        Model.sample(**option)
+
+
 def test_every_trait_has_a_doc_comment():
     source = inspect.getsource(model_module.Model).splitlines()
     traits = set(Model.class_own_traits())

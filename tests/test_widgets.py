@@ -626,6 +626,27 @@ def test_s_saves_and_l_loads_the_document(studio, model, tmp_path):
     assert not studio.load() and "load:" in studio.state.message
 
 
+def test_save_to_a_mesh_file_name_says_what_to_do_and_writes_nothing(studio, tmp_path):
+    studio.path.value = str(tmp_path / "character.glb")
+    assert not studio.save()
+    assert "save:" in studio.state.message and "Export" in studio.state.message
+    assert not (tmp_path / "character.glb").exists()
+
+
+def test_a_studio_opens_on_a_model_a_document_or_a_document_file(tmp_path):
+    from ortho_widgets import studio as open_studio
+    from ortho_widgets.data import sample_path
+
+    on_file = open_studio(str(sample_path()))
+    assert on_file.model.document.part_names == sample_document().part_names
+    assert on_file.path.value == str(sample_path())  # Save writes back to the file it opened
+    on_document = Studio(sample_document(), path=tmp_path / "doc.json")
+    assert on_document.model.document.part_names == sample_document().part_names
+    assert Studio(Model.sample()).path.value == "ortho-document.json"
+    with pytest.raises(TypeError, match="Studio needs a Model, a Document or the path of a document file, got int"):
+        open_studio(3)
+
+
 def test_the_part_list_selects_renames_deletes_and_mirrors(studio, model):
     studio.part_list.value = "arm_r"
     assert model.selection == "arm_r"
