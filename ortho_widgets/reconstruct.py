@@ -428,9 +428,12 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
                 if on_line > 0.5
                 else ""
             )
+            # with nothing at all in this view the part takes the other view's width (below), not an interpolation
+            nothing = bool(np.isnan(vb.distance[index]).all())
+            how = f"it takes the {_other(view)} view's width" if nothing else "interpolated"
             warnings.append(
                 f"part {skeletons.names[index]!r}: no edge found for {missing[index]:.0%} of its {view} boundary; "
-                f"interpolated (add an addition stroke or an edge mark){why}"
+                f"{how} (add an addition stroke or an edge mark){why}"
             )
         # a side with nothing at all takes the opposite side (most updates have none: skip the copies)
         w = world[view]
@@ -473,6 +476,10 @@ def _flattened_by_the_box(centres, unboxed, boxed, faces) -> bool:
     tube = tube_vertices(centres, unboxed)
     extent = tube.max(axis=0) - tube.min(axis=0)
     return abs(signed_volumes(tube[None], faces)[0]) > _FLAT_TUBE * float(extent @ extent) ** 1.5
+
+
+def _other(view: str) -> str:
+    return VIEW_NAMES[1 - VIEW_NAMES.index(view)]
 
 
 def _finite_mean(values: np.ndarray) -> np.ndarray:

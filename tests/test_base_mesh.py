@@ -430,8 +430,10 @@ def test_a_part_whose_skeleton_stands_on_a_line_is_told_to_move_it_off():
         result = reconstruct(Document.from_dict(data, base_dir=sample_path().parent))
         messages[x] = [w for w in result.warnings if "no edge found" in w]
     assert messages[on_line] == [
-        "part 'stub': no edge found for 100% of its front boundary; interpolated (add an addition stroke or an edge "
-        "mark); 100% of its skeleton samples stand on a drawn line there, from which a ray measures nothing: move the "
-        "skeleton off the line"
+        # nothing at all in the front view: the part takes the side view's width, which the warning says (it had
+        # said "interpolated")
+        "part 'stub': no edge found for 100% of its front boundary; it takes the side view's width (add an addition "
+        "stroke or an edge mark); 100% of its skeleton samples stand on a drawn line there, from which a ray "
+        "measures nothing: move the skeleton off the line"
     ]
     assert messages[280.0] == []

@@ -772,3 +772,15 @@ def test_undo_and_redo_restore_every_document_exactly(drawings, fatter, actions)
         assert model.document == expected
     assert not model.redo()
     assert_equals_a_full_reconstruction(model)
+
+
+def test_a_bad_per_view_calibration_or_point_is_rejected_not_raised(doc):
+    model = Model(doc)
+    before, revision = model.document, model.revision
+    assert not model.set_calibration(origin={"front": (256.0, 480.0)})  # raised a DocumentError
+    assert "a per-view mapping needs a 'side' entry" in model.error
+    assert not model.set_calibration(pixels_per_unit={"front": 200.0, "side": 200.0, "top": 1.0})  # was accepted
+    assert "keys 'front' and 'side' only" in model.error
+    assert not model.move_point("head", "front", 0, 100.0)
+    assert "xy: expected one pixel point [x, y], got 100.0" in model.error  # said "(n, 2) ... shape (1,)"
+    assert model.document is before and model.revision == revision

@@ -204,5 +204,8 @@ def per_view(value, name: str, what: str):
     if isinstance(value, dict):
         if name not in value:
             raise DocumentError(f"{what}: a per-view mapping needs a {name!r} entry, got keys {list(value)}")
+        unknown = [key for key in value if key not in ("front", "side")]
+        if unknown:
+            raise DocumentError(f"{what}: a per-view mapping has the keys 'front' and 'side' only, got {unknown}")
         return value[name]
     return value

@@ -325,6 +325,8 @@ class Model(HasTraits):
             part = doc.part(name)
             here = part.alignment[view]
             i = _index(index, len(here), "index")
+            if np.ndim(xy) != 1 or len(xy) != 2:
+                raise Rejected(f"xy: expected one pixel point [x, y], got {xy!r}")
             target = self._points(doc, view, [xy], "xy", minimum=1)[0]
             moved = np.array(here)
             moved[i, 0] = target[0]
@@ -504,10 +506,13 @@ class Model(HasTraits):
             views = {}
             for view in VIEW_NAMES:
                 spec = copy.copy(doc.views[view])
-                if origin is not None:
-                    spec.origin = per_view(origin, view, "origin")
-                if pixels_per_unit is not None:
-                    spec.pixels_per_unit = per_view(pixels_per_unit, view, "pixels_per_unit")
+                try:  # a per-view mapping without a view's entry is rejected like any bad calibration
+                    if origin is not None:
+                        spec.origin = per_view(origin, view, "origin")
+                    if pixels_per_unit is not None:
+                        spec.pixels_per_unit = per_view(pixels_per_unit, view, "pixels_per_unit")
+                except DocumentError as problem:
+                    raise Rejected(str(problem)) from None
                 if flip is not None and view == "side":
                     spec.flip = flip
                 spec.__post_init__()
