@@ -55,7 +55,8 @@ def plane_slice(mesh: trimesh.Trimesh, centre: np.ndarray, axes: np.ndarray, nor
     segments = trimesh.intersections.mesh_plane(mesh, normal, centre) - centre  # (n, 2, 3)
     planar = np.round(segments @ axes.T, 9)  # (n, 2, 2): ends that meet compare equal
     pieces = [piece for piece in polygonize([LineString(ends) for ends in planar]) if piece.area > 0]
-    return shapely.union_all(pieces) if pieces else shapely.Polygon()
+    # a loop that touches itself (a pinched slice) polygonizes to an invalid piece, which GEOS cannot unite
+    return shapely.union_all(shapely.make_valid(pieces)) if pieces else shapely.Polygon()
 
 
 def section_profile(mesh: trimesh.Trimesh, geometry, truth: trimesh.Trimesh) -> np.ndarray:

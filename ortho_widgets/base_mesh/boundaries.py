@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import IntEnum
+from functools import cached_property
 from types import SimpleNamespace
 
 import cv2
@@ -421,15 +422,9 @@ class ViewBoundaries:
         measurement (a view that sees a part end-on does not see the part's length, and the other view
         sees the section's other axis); where it is not finite, D is taken.
         """
-        parts = self.end_on.any(axis=1).nonzero()[0]
+        parts, along, off = self._envelope
         if not parts.size:
             return distance
-        o, d = self.origins[parts], self.directions[parts]  # (p, s, 2)
-        own = o[..., 0] * d[..., 0] + o[..., 1] * d[..., 1]  # (p, s): o_i . d_i
-        along = d @ o.transpose(0, 2, 1) - own[..., None]  # (p, s_i, s_j): (o_j - o_i) . d_i
-        squared = (o * o).sum(axis=-1)
-        apart = squared[:, :, None] + squared[:, None, :] - 2.0 * (o @ o.transpose(0, 2, 1))  # |o_j - o_i|^2
-        off = np.maximum(apart - along * along, 0.0)  # squared
         extents = distance.copy()
         q = across[parts] * self.pixels_per_unit[parts]  # (p, s) pixels
         for side, sign in enumerate(SIDE_SIGNS):
@@ -444,6 +439,19 @@ class ViewBoundaries:
             radius = np.where(np.isnan(reach), np.nan, np.minimum(radius, reach))
             extents[parts, :, side] = np.where(self.end_on[parts], radius, reach)
         return extents
+
+    @cached_property
+    def _envelope(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For :meth:`section_extents_px`, of the parts with an end-on sample (their indices, (p,)): every
+        sample j's offset from sample i along i's ray, ``(o_j - o_i) . d_i``, and its squared distance off the
+        ray's line, (p, s_i, s_j) each (the rays do not change: made once per object)."""
+        parts = self.end_on.any(axis=1).nonzero()[0]
+        o, d = self.origins[parts], self.directions[parts]  # (p, s, 2)
+        own = o[..., 0] * d[..., 0] + o[..., 1] * d[..., 1]  # (p, s): o_i . d_i
+        along = d @ o.transpose(0, 2, 1) - own[..., None]
+        squared = (o * o).sum(axis=-1)
+        apart = squared[:, :, None] + squared[:, None, :] - 2.0 * (o @ o.transpose(0, 2, 1))  # |o_j - o_i|^2
+        return parts, along, np.maximum(apart - along * along, 0.0)
 
     def take(self, index) -> ViewBoundaries:
         """The rows of the parts at positions ``index`` (a sequence of ints), in that order."""
