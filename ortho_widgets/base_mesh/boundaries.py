@@ -426,26 +426,32 @@ class ViewBoundaries:
         if not parts.size:
             return distance
         extents = distance.copy()
-        q = across[parts] * self.pixels_per_unit[parts]  # (p, s) pixels
-        for side, sign in enumerate(SIDE_SIGNS):
-            reach = distance[parts, :, side]  # (p, s)
-            width = np.where(np.isfinite(q), q, reach)[..., None]
-            ahead = sign * along
-            with np.errstate(invalid="ignore", divide="ignore"):
-                lean = 1.0 - off / (width * width)  # (p, s_i, s_j): (1 - (off / q)^2), > 0 where j reaches the ray
-                counted = (ahead <= reach[..., None]) & (lean > 0.0)
-                radius = np.where(counted, (reach[..., None] - ahead) / np.sqrt(lean), np.inf).min(axis=2)
-            # (the sample's own term is D: the least is never above it; NaN distances stay NaN)
-            radius = np.where(np.isnan(reach), np.nan, np.minimum(radius, reach))
-            extents[parts, :, side] = np.where(self.end_on[parts], radius, reach)
+        # both sides at once, laid out (p, 2, s_i, s_j): the +m ray sees the offsets along it, -m their negatives
+        reach = distance[parts].transpose(0, 2, 1)  # (p, 2, s)
+        q = (across[parts] * self.pixels_per_unit[parts])[:, None, :]  # (p, 1, s) pixels
+        width = np.where(np.isfinite(q), q, reach)[..., None]
+        ahead = along[:, None] * SIDE_SIGNS[None, :, None, None]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            lean = 1.0 - off[:, None] / (width * width)  # (1 - (off / q)^2), > 0 where sample j reaches the ray
+            counted = (ahead <= reach[..., None]) & (lean > 0.0)
+            radius = np.where(counted, (reach[..., None] - ahead) / np.sqrt(lean), np.inf).min(axis=3)
+        # (the sample's own term is D: the least is never above it; NaN distances stay NaN)
+        radius = np.where(np.isnan(reach), np.nan, np.minimum(radius, reach))
+        extents[parts] = np.where(self.end_on[parts][:, :, None], radius.transpose(0, 2, 1), distance[parts])
         return extents
 
     @cached_property
-    def _envelope(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _envelope(self) -> tuple[np.ndarray, np.ndarray | None, np.ndarray | None]:
         """For :meth:`section_extents_px`, of the parts with an end-on sample (their indices, (p,)): every
         sample j's offset from sample i along i's ray, ``(o_j - o_i) . d_i``, and its squared distance off the
         ray's line, (p, s_i, s_j) each (the rays do not change: made once per object)."""
         parts = self.end_on.any(axis=1).nonzero()[0]
+        if parts.size:
+            # a part drawn exactly end-on projects to one point: its sections' extents are its distances
+            spread = self.origins[parts].max(axis=1) - self.origins[parts].min(axis=1)  # (p, 2)
+            parts = parts[(spread > 0.0).any(axis=1)]
+        if not parts.size:  # (most updates: no part seen end-on, or only drawn exactly so)
+            return parts, None, None
         o, d = self.origins[parts], self.directions[parts]  # (p, s, 2)
         own = o[..., 0] * d[..., 0] + o[..., 1] * d[..., 1]  # (p, s): o_i . d_i
         along = d @ o.transpose(0, 2, 1) - own[..., None]
