@@ -428,9 +428,13 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
                 if on_line > 0.5
                 else ""
             )
-            # with nothing at all in this view the part takes the other view's width (below), not an interpolation
-            nothing = bool(np.isnan(vb.distance[index]).all())
-            how = f"it takes the {_other(view)} view's width" if nothing else "interpolated"
+            # with nothing at all in this view the part takes the other view's width (below), not an interpolation,
+            # or with nothing in either view a default one
+            how = "interpolated"
+            if np.isnan(vb.distance[index]).all():
+                other = _other(view)
+                seen = not np.isnan(boundaries[other].distance[index]).all()
+                how = f"it takes the {other} view's width" if seen else "it takes a default width"
             warnings.append(
                 f"part {skeletons.names[index]!r}: no edge found for {missing[index]:.0%} of its {view} boundary; "
                 f"{how} (add an addition stroke or an edge mark){why}"

@@ -256,6 +256,9 @@ def test_no_edge_within_reach_falls_back_with_a_warning_naming_the_part():
     result = reconstruct(doc)
     assert result.parts["ghost"].is_volume
     assert any("'ghost'" in w and "no boundary" in w for w in result.warnings)
+    # nothing in either view: each view's warning says the width is a default one, not the other view's
+    nothing = [w for w in result.warnings if "'ghost': no edge found" in w]
+    assert len(nothing) == 2 and all("it takes a default width" in w for w in nothing), nothing
 
 
 def test_skeleton_off_the_image_is_refused_and_does_not_crash_the_core():

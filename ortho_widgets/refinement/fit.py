@@ -17,6 +17,8 @@ The objective, in pixels squared, is
 over the semi-axes r = B c, cubic B-splines along the skeleton (:mod:`.sections`); w weighs edges and
 marks by ``weight_edge``, addition strokes by ``weight_addition``, and samples with no boundary (hidden,
 interpolated, fallback) by 0, so that the spline interpolates them; r0 are the base mesh's semi-axes.
+Where a view sees a part end-on, the boundary it meets is the outline of the whole part, and d is the
+sample's own section's extent within it (:meth:`~ortho_widgets.base_mesh.boundaries.ViewBoundaries.section_extents_px`).
 A sample hidden behind nearer parts is free only beyond the first occluder its ray met (the paper
 before it showed no line): where the fitted contour comes nearer, the occluder becomes its target.
 It is solved by Gauss-Newton sweeps: the side support is linearised about the current semi-axes, each
