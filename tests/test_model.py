@@ -114,6 +114,7 @@ def test_model_refuses_an_invalid_document(doc):
         ({"ring": 7.5}, "ring must be an integer, got 7.5"),  # was taken as 7
         ({"refine": "no"}, "refine must be True or False, got 'no'"),  # was taken as True
         ({"follow_overlaps": None}, "follow_overlaps must be True or False, got None"),
+        ({"refine": False, "follow_overlaps": "no"}, "follow_overlaps must be True or False, got 'no'"),
     ],
 )
 def test_model_options_are_checked_and_named(option, message):
@@ -784,3 +785,5 @@ def test_a_bad_per_view_calibration_or_point_is_rejected_not_raised(doc):
     assert not model.move_point("head", "front", 0, 100.0)
     assert "xy: expected one pixel point [x, y], got 100.0" in model.error  # said "(n, 2) ... shape (1,)"
     assert model.document is before and model.revision == revision
+    with pytest.raises(KeyError, match="no part named 3"):  # mirror_part made a name of it first: a TypeError
+        model.mirror_part(3)

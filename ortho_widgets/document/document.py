@@ -116,7 +116,7 @@ class Document:
         sound = [
             i
             for i, part in enumerate(parts)
-            if isinstance(part, Part) and not any(_under(path, (f"parts[{i}]",)) for path in wrong)
+            if isinstance(part, Part) and not any(_under(field, (f"parts[{i}]",)) for field in wrong)
         ]
         problems += doc._image_problems(sound)
         return list(dict.fromkeys(problems))

@@ -156,10 +156,10 @@ class Model(HasTraits):
         if problems:
             raise DocumentError(problems)
         resolution = Resolution(samples, ring)  # checks them
-        refine = flag(refine, "refine")
+        refine, follow_overlaps = flag(refine, "refine"), flag(follow_overlaps, "follow_overlaps")
         super().__init__()
         self._options = {"samples": resolution.samples, "ring": resolution.ring, "refine": refine}
-        self._follow = refine and flag(follow_overlaps, "follow_overlaps")
+        self._follow = refine and follow_overlaps
         self._history = History()
         self._ids: dict[int, tuple[weakref.ref, str]] = {}
         self._numbers = itertools.count()
