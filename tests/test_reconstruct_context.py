@@ -102,7 +102,7 @@ def test_copies_on_pixel_edges_are_bounded_alike_in_any_batch():
 
 def test_a_part_seen_nearly_end_on_comes_out_alone_as_together(doc):
     # across the sample's body, mostly along X: the side view sees it nearly end-on (projected tangent 0.2), so
-    # its rays there run along its short projected skeleton, whose reach the sections leave out
+    # its rays there run along its short projected skeleton, and its sections are read from the envelope they meet
     data = doc.to_dict()
     data["parts"].append(
         {"name": "wand", "alignment": {"front": [[150, 300], [250, 310]], "side": [[300, 300], [318, 310]]}}
