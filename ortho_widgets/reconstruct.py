@@ -226,7 +226,8 @@ def reconstruct(
     clock = time.perf_counter()
     timings["edges"] = (clock - start) * 1e3
 
-    skeletons = sample_skeletons(selected, cameras, resolution, tolerances)
+    box = cameras.image_box({view: fields[view].shape for view in VIEW_NAMES})
+    skeletons = sample_skeletons(selected, cameras, resolution, tolerances, box=box)
     warnings = list(skeletons.warnings)
     now = time.perf_counter()
     timings["skeletons"], clock = (now - clock) * 1e3, now
@@ -260,7 +261,6 @@ def reconstruct(
         now = time.perf_counter()
         timings["sections"], clock = (now - clock) * 1e3, now
     bound = partial(bound_rings_to_outlines, doc, cameras, fields, skeletons, boundaries) if refine else None
-    box = cameras.image_box({view: fields[view].shape for view in VIEW_NAMES})
     meshes, geometry, more = build_meshes(skeletons, boundaries, radii, resolution, box, bound=bound)
     warnings += more
     now = time.perf_counter()

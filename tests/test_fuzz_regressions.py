@@ -262,3 +262,14 @@ def test_a_tube_the_image_box_flattens_is_told_to_lie_inside_the_drawing():
         default = reconstruct(doc, refine=refine)
         assert closed_outward_finite(default) and not any("encloses no volume" in w for w in default.warnings)
         assert_inside_the_images(doc, default.parts["fz"])
+
+
+@pytest.mark.parametrize("refine", [False, True])
+def test_a_part_of_one_point_in_a_corner_of_the_images_stays_inside_them(refine):
+    # coincident key points get a short vertical skeleton through the point, 10 px each way: at the images' top
+    # corner its upper half stood outside, and 641 vertices with it, up to 10 px (a helper's review)
+    doc = on_drawings("sample", [[0.0, 0.0], [0.0, 0.0]], [[560.0, 0.0], [560.0, 0.0]])
+    result = reconstruct(doc, refine=refine)
+    assert any("'fz': its key points coincide" in warning for warning in result.warnings)
+    assert closed_outward_finite(result)  # a quarter of a tube along the corner, closed
+    assert_inside_the_images(doc, result.parts["fz"])

@@ -90,12 +90,19 @@ def sample_fractions(samples: int) -> np.ndarray:
 
 
 def sample_skeletons(
-    parts, cameras: StereoPair, resolution: Resolution = Resolution(), tolerances: Tolerances = TOLERANCES
+    parts,
+    cameras: StereoPair,
+    resolution: Resolution = Resolution(),
+    tolerances: Tolerances = TOLERANCES,
+    *,
+    box=None,
 ) -> Skeletons:
     """Sample every part's skeleton curve by arc length and give it a rotation-minimising frame.
 
     A part whose key points all coincide gets a short vertical skeleton through the point (the
-    boundary search then sizes it from the drawing) and a warning naming it.
+    boundary search then sizes it from the drawing) and a warning naming it; ``box`` (low, high), the
+    world box the images span (:meth:`~ortho_widgets.geometry.cameras.StereoPair.image_box`), keeps that
+    skeleton inside the images when the point lies near their top or bottom edge.
     """
     t = sample_fractions(resolution.samples)
     tolerance = tolerances.coincident_px / cameras.front.pixels_per_unit
@@ -107,6 +114,10 @@ def sample_skeletons(
         if len(distinct) < 2:
             half = 10.0 / cameras.front.pixels_per_unit
             distinct = points[:1] + np.array([[0.0, -half, 0.0], [0.0, half, 0.0]])
+            if box is not None and box[1][1] - box[0][1] > 2.0 * half:
+                # moved along Y, whole, so that neither end passes the images' top or bottom
+                ys = distinct[:, 1]
+                distinct[:, 1] += max(box[0][1] - ys.min(), 0.0) + min(box[1][1] - ys.max(), 0.0)
             warnings.append(f"part {part.name!r}: its key points coincide; built around a short vertical skeleton")
         elif len(distinct) < len(points):
             warnings.append(f"part {part.name!r}: {len(points) - len(distinct)} coincident key point(s) ignored")
