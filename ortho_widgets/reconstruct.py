@@ -30,7 +30,7 @@ from .base_mesh.skeletons import Skeletons, sample_skeletons
 from .base_mesh.sweep import bound_to_box, signed_volumes, tube_faces, tube_vertices
 from .config import TOLERANCES, Resolution, Tolerances, flag
 from .document import Document, DocumentError
-from .geometry.cameras import VIEW_NAMES, StereoPair
+from .geometry.cameras import VIEW_NAMES, StereoPair, other_view
 from .recent import Recent, ids
 from .refinement import bound_rings_to_outlines, refine_boundaries, refine_meshes, refine_sections
 
@@ -432,7 +432,7 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
             # or with nothing in either view a default one
             how = "interpolated"
             if np.isnan(vb.distance[index]).all():
-                other = _other(view)
+                other = other_view(view)
                 seen = not np.isnan(boundaries[other].distance[index]).all()
                 how = f"it takes the {other} view's width" if seen else "it takes a default width"
             warnings.append(
@@ -480,10 +480,6 @@ def _flattened_by_the_box(centres, unboxed, boxed, faces) -> bool:
     tube = tube_vertices(centres, unboxed)
     extent = tube.max(axis=0) - tube.min(axis=0)
     return abs(signed_volumes(tube[None], faces)[0]) > _FLAT_TUBE * float(extent @ extent) ** 1.5
-
-
-def _other(view: str) -> str:
-    return VIEW_NAMES[1 - VIEW_NAMES.index(view)]
 
 
 def _finite_mean(values: np.ndarray) -> np.ndarray:

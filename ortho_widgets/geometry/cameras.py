@@ -21,6 +21,11 @@ from .vectors import stack_last
 VIEW_NAMES = ("front", "side")
 
 
+def other_view(view: str) -> str:
+    """The view that is not ``view``."""
+    return "side" if view == "front" else "front"
+
+
 @dataclass(frozen=True)
 class Camera:
     """One orthographic view: where its pixels sit in the world.

@@ -19,18 +19,13 @@ import numpy as np
 from ..base_mesh.boundaries import march_to_edges
 from ..config import TOLERANCES
 from ..document import Mark, Stroke
-from ..geometry.cameras import VIEW_NAMES, StereoPair
+from ..geometry.cameras import VIEW_NAMES, StereoPair, other_view
 from ..geometry.curves import SkeletonCurve, remove_coincident
 
 #: stroke kind -> the part's list that holds it
 STROKE_LISTS = {"addition": "additions", "erosion": "erosions", "edge": "marks", "background": "marks"}
 #: skeleton samples used to map a stroke's offset from one view's skeleton to the other's (relocate)
 SKELETON_SAMPLES = 64
-
-
-def other(view: str) -> str:
-    """The view that is not ``view``."""
-    return "side" if view == "front" else "front"
 
 
 def frozen(points) -> np.ndarray:
@@ -198,7 +193,7 @@ def relocate_points(points: np.ndarray, view: str, part, cameras: StereoPair) ->
     -------
     (n, 2) pixels of the other view
     """
-    there_view = other(view)
+    there_view = other_view(view)
     skeleton = projected_skeleton(part, cameras)
     here, there = skeleton[view], skeleton[there_view]
     segment, fraction = nearest_on_polyline(points, here)

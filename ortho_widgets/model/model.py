@@ -25,7 +25,7 @@ from traitlets import Bool, Dict, Enum, Float, HasTraits, Instance, Int, List, T
 from ..config import Resolution, flag
 from ..document import Document, DocumentError, Part, ViewSpec
 from ..document._fields import as_points, outside_problem, per_view
-from ..geometry.cameras import VIEW_NAMES
+from ..geometry.cameras import VIEW_NAMES, other_view
 from ..reconstruct import Reconstruction, concatenate, edge_field, reconstruct
 from ..refinement.contacts import readers_in_views as read_changes
 from ..refinement.settings import SETTINGS
@@ -282,7 +282,7 @@ class Model(HasTraits):
                     )
             else:
                 view = "front" if given["front"] is not None else "side"
-                given[edits.other(view)] = self._generated(doc, view, given[view])
+                given[other_view(view)] = self._generated(doc, view, given[view])
             return edits.with_parts(doc, [*doc.parts, Part(name, given)])
 
         return name if self._apply(f"add part {name!r}", build, select=name) else None
@@ -299,7 +299,7 @@ class Model(HasTraits):
         def build(doc):
             part = doc.part(name)
             new = self._points(doc, view, points, "points", minimum=2)
-            other = edits.other(view)
+            other = other_view(view)
             if len(new) == len(part.alignment[other]):
                 follow = np.array(part.alignment[other])
                 follow[:, 1] = doc.cameras.epipolar_row(view, new)
@@ -333,7 +333,7 @@ class Model(HasTraits):
             alignment = dict(part.alignment)
             if not lock:
                 moved[i, 1] = target[1]
-                other = edits.other(view)
+                other = other_view(view)
                 follow = np.array(part.alignment[other])
                 follow[i, 1] = doc.cameras.epipolar_row(view, moved[i : i + 1])[0]
                 alignment[other] = self._points(doc, other, follow, f"the {other} key point on the new row", minimum=2)
@@ -454,7 +454,7 @@ class Model(HasTraits):
 
         def build(doc):
             part, key, position, stroke = self._find(doc, stroke_id)
-            other = edits.other(stroke.view)
+            other = other_view(stroke.view)
             there = self._relocations.get(stroke_id)
             if there is not None and there[0] == stroke.view and np.array_equal(there[1], stroke.points):
                 points = there[2]
@@ -858,7 +858,7 @@ class Model(HasTraits):
 
     def _generated(self, doc, view: str, points: np.ndarray) -> np.ndarray:
         """The other view's key points for ``points`` of ``view``: same rows, guessed columns."""
-        other = edits.other(view)
+        other = other_view(view)
         spec = doc.views[other]
         rows = doc.cameras.epipolar_row(view, points)
         columns = edits.guess_columns(edge_field(spec.pixels), spec.origin[0], rows)
