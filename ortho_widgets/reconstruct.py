@@ -472,14 +472,20 @@ def section_radii(skeletons: Skeletons, boundaries: dict, cameras: StereoPair, t
     return np.maximum(radii, floor), warnings
 
 
+def _enclose_nothing(tubes: np.ndarray, volumes: np.ndarray) -> np.ndarray:
+    """(c,) bool: which of the (c, n, 3) tubes with (c,) signed ``volumes`` enclose nothing (at most
+    ``_FLAT_TUBE`` of their bounding box's diagonal cubed)."""
+    extents = tubes.max(axis=1) - tubes.min(axis=1)
+    return np.abs(volumes) <= _FLAT_TUBE * np.einsum("ij,ij->i", extents, extents) ** 1.5
+
+
 def _flattened_by_the_box(centres, unboxed, boxed, faces) -> bool:
     """Whether the image box took a flat tube's volume: ``unboxed`` and ``boxed`` (s, r, 3) ring offsets about
     (s, 3) ``centres``, before and after :func:`~ortho_widgets.base_mesh.sweep.bound_to_box`."""
-    if boxed is unboxed or np.array_equal(boxed, unboxed):
+    if np.array_equal(boxed, unboxed):
         return False
-    tube = tube_vertices(centres, unboxed)
-    extent = tube.max(axis=0) - tube.min(axis=0)
-    return abs(signed_volumes(tube[None], faces)[0]) > _FLAT_TUBE * float(extent @ extent) ** 1.5
+    tube = tube_vertices(centres, unboxed)[None]
+    return not _enclose_nothing(tube, signed_volumes(tube, faces))[0]
 
 
 def _finite_mean(values: np.ndarray) -> np.ndarray:
@@ -524,9 +530,7 @@ def build_meshes(skeletons: Skeletons, boundaries: dict, radii: np.ndarray, reso
     volumes = signed_volumes(stacked, faces)
     inside_out = volumes < 0
     # one that runs back along itself can sweep as much of it inside out as outward: a tube that encloses nothing
-    extents = stacked.max(axis=1) - stacked.min(axis=1)
-    diagonals_cubed = np.einsum("ij,ij->i", extents, extents) ** 1.5
-    for index in (np.abs(volumes) <= _FLAT_TUBE * diagonals_cubed).nonzero()[0]:
+    for index in _enclose_nothing(stacked, volumes).nonzero()[0]:
         if _flattened_by_the_box(skeletons.positions[index], unboxed[index], offsets[index], faces):
             why = "it lies along the edge of the drawing, and nothing of the character lies outside the images"
             advice = "draw its skeleton inside the drawing"
