@@ -100,16 +100,11 @@ class Document:
             data = _read_json(path)
         except DocumentError as error:
             return error.problems
-        problems: list[str] = []
-        doc = _parse_document(data, path.parent.absolute(), problems)
+        doc, problems = _parsed(
+            data, path.parent.absolute(), allow_outside=allow_outside, strict=strict, check_images=True
+        )
         if doc is None:
             return problems
-        reported = tuple(p.split(": ", 1)[0] for p in problems)
-        problems += [
-            p
-            for p in doc.validate(allow_outside=allow_outside, strict=strict, check_images=True)
-            if not _under(p.split(": ", 1)[0], reported)
-        ]
         # the parts whose points parsed and passed (a wrong name does not stop its points being checked)
         wrong = tuple(p.split(": ", 1)[0] for p in problems if not p.split(": ", 1)[0].endswith(".name"))
         parts = doc.parts if isinstance(doc.parts, list) else []
@@ -135,15 +130,7 @@ class Document:
 
         Raises :class:`DocumentError` listing every problem.
         """
-        problems: list[str] = []
-        doc = _parse_document(data, base_dir, problems)
-        if doc is not None:
-            reported = tuple(p.split(": ", 1)[0] for p in problems)
-            problems += [
-                p
-                for p in doc.validate(allow_outside=allow_outside, strict=strict, check_images=check_images)
-                if not _under(p.split(": ", 1)[0], reported)
-            ]
+        doc, problems = _parsed(data, base_dir, allow_outside=allow_outside, strict=strict, check_images=check_images)
         if problems:
             raise DocumentError(list(dict.fromkeys(problems)))
         return doc
@@ -398,6 +385,21 @@ def _read_json(path: Path):
         raise DocumentError(f"document: {path} is not UTF-8 text (byte {error.start}); save it as UTF-8") from None
     except json.JSONDecodeError as error:
         raise DocumentError(f"document: {path} is not valid JSON: {error}") from None
+
+
+def _parsed(data, base_dir, *, allow_outside: bool, strict: bool, check_images: bool):
+    """``(document or None, problems)`` of a parsed JSON object: its structure's problems, then
+    :meth:`Document.validate`'s, less those inside a field whose structure is already wrong."""
+    problems: list[str] = []
+    doc = _parse_document(data, base_dir, problems)
+    if doc is not None:
+        reported = tuple(p.split(": ", 1)[0] for p in problems)
+        problems += [
+            p
+            for p in doc.validate(allow_outside=allow_outside, strict=strict, check_images=check_images)
+            if not _under(p.split(": ", 1)[0], reported)
+        ]
+    return doc, problems
 
 
 def _parse_document(data, base_dir, problems: list[str]) -> Document | None:
